@@ -1,0 +1,38 @@
+#pragma once
+// The subcommands of `particles`. Each returns the process exit status (DESIGN.md): 0 done,
+// 2 bad usage or scene, 3 the simulation went unstable, 1 anything else. Errors are thrown as
+// particles::ConfigError / SimulationError / IoError and mapped to those codes in main.cpp.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace particles::app {
+
+struct EngineArgs {
+    std::string backend;              ///< empty = the first available
+    int threads = 0;                  ///< 0 = all cores
+    std::vector<std::string> sets;    ///< --set KEY=VALUE
+    bool force = false;               ///< accept an unstable dt
+    int reorder_every = 16;
+};
+
+struct RunArgs {
+    std::string scene;
+    EngineArgs engine;
+    std::optional<std::int64_t> steps;
+    std::optional<std::int64_t> every;
+    std::string output;
+    std::string resume;
+    bool quiet = false;
+};
+int runCommand(const RunArgs& args);
+
+struct InfoArgs {
+    std::string scene;
+    EngineArgs engine;
+};
+int infoCommand(const InfoArgs& args);
+
+} // namespace particles::app

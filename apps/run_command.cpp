@@ -1,0 +1,172 @@
+// `particles run`: simulate, write an H5MD trajectory, print a summary.
+
+#include <algorithm>
+#include <cstdio>
+
+#include <fmt/core.h>
+
+#include "commands.hpp"
+#include "engine_setup.hpp"
+#include "particles/h5md.hpp"
+#include "terminal.hpp"
+
+namespace particles::app {
+
+std::unique_ptr<Executor> makeExecutorFromArgs(const EngineArgs& args) {
+    const std::string backend = args.backend.empty() ? availableBackends().front() : args.backend;
+    return makeExecutor(backend, backend == "serial" && args.threads == 0 ? 1 : args.threads);
+}
+
+SimulationOptions simulationOptions(const EngineArgs& args) {
+    SimulationOptions options;
+    options.force_dt = args.force;
+    options.reorder_every = args.reorder_every;
+    options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
+    return options;
+}
+
+void printWarnings(const std::vector<std::string>& warnings) {
+    for (const auto& w : warnings) fmt::print(stderr, "particles: warning: {}\n", w);
+}
+
+namespace {
+
+void printSummary(const Simulation& sim, const Executor& executor, std::int64_t steps, double wall, double output_s,
+                  const std::string& trajectory, std::int64_t frames) {
+    const auto& t = sim.phaseTimes();
+    const double particle_steps = static_cast<double>(sim.particleCount()) * static_cast<double>(steps);
+    fmt::print("particles run: {} particles, {} steps to step {} (t = {:.6g} s), dt = {:.4g} s, {} x {} threads\n",
+               sim.particleCount(), steps, sim.step(), sim.time(), sim.dt(), executor.name(), executor.concurrency());
+    fmt::print("wall time {:.3f} s, {:.4g} particle-steps/s\n", wall, wall > 0 ? particle_steps / wall : 0.0);
+    const double other = std::max(0.0, wall - (t.grid + t.contacts + t.walls + t.integrate + t.effects + output_s));
+    const struct {
+        const char* name;
+        double seconds;
+    } rows[] = {{"grid/sort", t.grid},  {"contacts", t.contacts}, {"walls", t.walls},  {"integrate", t.integrate},
+                {"effects", t.effects}, {"output", output_s},     {"other", other}};
+    fmt::print("{:<10} {:>10} {:>7}\n", "phase", "seconds", "%");
+    for (const auto& row : rows)
+        fmt::print("{:<10} {:>10.4f} {:>6.1f}%\n", row.name, row.seconds, wall > 0 ? 100.0 * row.seconds / wall : 0.0);
+    const Observables o = sim.observables();
+    fmt::print("final: kinetic energy {:.6g} J, total energy {:.6g} J, max overlap {:.4g} m, {} contacts\n",
+               o.kinetic_energy, o.total_energy, o.max_overlap, o.contact_count);
+    if (!trajectory.empty()) fmt::print("trajectory: {} ({} frames)\n", trajectory, frames);
+}
+
+} // namespace
+
+int runCommand(const RunArgs& args) {
+    Scene scene;
+    ResumeData resume;
+    const bool resuming = !args.resume.empty();
+    if (resuming) {
+        if (!args.engine.sets.empty())
+            throw ConfigError("--set cannot change a run being resumed (the physics would no longer match)");
+        resume = readResumeData(args.resume);
+        scene = parseScene(resume.parameters.scene_toml, args.resume + ":/parameters/scene");
+        if (!args.scene.empty()) {
+            const Scene given = loadScene(args.scene);
+            if (sceneToToml(given) != sceneToToml(scene))
+                throw ConfigError(args.scene + ": differs from the scene stored in '" + args.resume +
+                                  "'; resume with the file alone: particles run --resume " + args.resume);
+        }
+    } else {
+        if (args.scene.empty()) throw ConfigError("run: give a SCENE file (or --resume FILE.h5)");
+        scene = loadScene(args.scene, args.engine.sets);
+    }
+    if (args.every) {
+        if (*args.every < 1) throw ConfigError("--every: must be >= 1, got " + std::to_string(*args.every));
+        scene.output.every = *args.every;
+    }
+    const std::string trajectory = resuming ? args.resume : (!args.output.empty() ? args.output : scene.output.trajectory);
+    const std::int64_t total_steps = args.steps ? *args.steps : scene.time.steps;
+    if (total_steps < 0) throw ConfigError("--steps: must be >= 0");
+
+    auto executor = makeExecutorFromArgs(args.engine);
+    SimulationOptions options = simulationOptions(args.engine);
+    if (resuming) options.resume_from = &resume.checkpoint;
+    std::vector<std::string> warnings;
+    auto sim = Simulation::create(scene, *executor, options, &warnings);
+    printWarnings(warnings);
+    if (resuming) {
+        sim->restore(resume.checkpoint);
+        if (total_steps < sim->step())
+            throw ConfigError("--steps " + std::to_string(total_steps) + ": '" + args.resume + "' is already at step " +
+                              std::to_string(sim->step()));
+    }
+
+    // Everything is validated: only now is the output file touched.
+    std::unique_ptr<H5mdWriter> writer;
+    Snapshot snapshot;
+    Checkpoint checkpoint;
+    const auto start = std::chrono::steady_clock::now();
+    double output_s = 0.0;
+    auto writeFrame = [&] {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim->snapshot(snapshot);
+        writer->writeFrame(snapshot);
+        sim->checkpoint(checkpoint);
+        writer->writeCheckpoint(checkpoint);
+        output_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    if (!trajectory.empty()) {
+        if (resuming) {
+            writer = H5mdWriter::openForResume(trajectory);
+        } else {
+            RunParameters parameters;
+            parameters.scene_toml = sceneToToml(scene);
+            parameters.backend = std::string(executor->name());
+            parameters.threads = executor->concurrency();
+            parameters.dt = sim->dt();
+            parameters.box = scene.world_size;
+            writer = H5mdWriter::create(trajectory, parameters, sim->constants());
+            writeFrame();
+        }
+    }
+
+    installStopHandlers();
+    const std::int64_t first_step = sim->step();
+    const std::int64_t every = scene.output.every;
+    ProgressBar progress("run", total_steps - first_step, !args.quiet && stderrIsTerminal());
+    std::int64_t last_frame_step = sim->step();
+    try {
+        while (sim->step() < total_steps && !stopRequested()) {
+            // Advance to the next frame, in blocks short enough to notice Ctrl-C and redraw.
+            const std::int64_t next_frame = (sim->step() / every + 1) * every;
+            const std::int64_t target = std::min({total_steps, next_frame, sim->step() + 256});
+            sim->advance(target - sim->step());
+            progress.update(sim->step() - first_step);
+            if (writer && sim->step() % every == 0) {
+                writeFrame();
+                last_frame_step = sim->step();
+            }
+        }
+    } catch (const SimulationError& e) {
+        progress.finish();
+        if (writer) {
+            // Write the last good state: back to the last checkpoint, forward to the step before.
+            sim->restore(checkpoint);
+            sim->advance(e.step() - 1 - sim->step());
+            if (sim->step() > last_frame_step) writeFrame();
+            writer->close();
+            fmt::print(stderr, "particles: the trajectory '{}' ends with the last good frame, step {}\n", trajectory,
+                       sim->step());
+        }
+        throw;
+    }
+    progress.finish();
+    if (writer && sim->step() != last_frame_step) writeFrame();
+    const std::int64_t frames = writer ? writer->frameCount() : 0;
+    if (writer) writer->close();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!args.quiet) printSummary(*sim, *executor, sim->step() - first_step, wall, output_s, trajectory, frames);
+    if (stopRequested()) {
+        fmt::print(stderr, "particles: stopped by signal {} at step {}{}\n", stopSignal(), sim->step(),
+                   writer ? "; continue with: particles run --resume " + trajectory + " --steps " + std::to_string(total_steps)
+                          : "");
+        return 128 + stopSignal();
+    }
+    return 0;
+}
+
+} // namespace particles::app

@@ -1,0 +1,39 @@
+#pragma once
+/// Exceptions thrown at the library's API boundary. Parallel tasks never throw: they record
+/// conditions that the caller checks after each phase and turns into one of these.
+///
+/// The command line maps them to exit codes (DESIGN.md): ConfigError → 2, SimulationError → 3,
+/// IoError and anything else → 1.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace particles {
+
+/// A bad scene, option or definition. The message names the file, line and key.
+class ConfigError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// A file that cannot be read or written (HDF5, scene file, output folder).
+class IoError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// The simulation went unstable: a non-finite value or a particle outside the world.
+class SimulationError : public std::runtime_error {
+public:
+    SimulationError(const std::string& message, std::int64_t particle_id, std::int64_t step)
+        : std::runtime_error(message), m_particle_id(particle_id), m_step(step) {}
+    std::int64_t particleId() const { return m_particle_id; }
+    std::int64_t step() const { return m_step; }
+
+private:
+    std::int64_t m_particle_id;
+    std::int64_t m_step;
+};
+
+} // namespace particles

@@ -1,0 +1,62 @@
+#pragma once
+/// H5MD 1.1 trajectories (target particles::h5md; the core does not link HDF5).
+///
+/// Layout (DESIGN.md, "Trajectory file"):
+///   /h5md                      version = [1, 1]; author/name; creator/name = "particles", version
+///   /particles/all/box         dimension = 2, boundary = ["none", "none"], edges = [W, H]
+///   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable)
+///   /particles/all/velocity    likewise
+///   /particles/all/id, radius, mass     fixed per particle, id order
+///   /observables/<name>        step, time, value [frames] for kinetic_energy, potential_energy,
+///                              total_energy, max_overlap, contact_count
+///   /parameters                scene (resolved TOML text), program_version, backend, threads, dt
+///   /checkpoint                the exact engine state at the last frame (for --resume)
+/// Every frame is flushed: a run killed at any moment leaves a file readable up to its last frame.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "particles/simulation.hpp"
+
+namespace particles {
+
+struct RunParameters {
+    std::string scene_toml;   ///< sceneToToml() of the resolved scene
+    std::string backend;
+    int threads = 1;
+    double dt = 0.0;
+    std::array<double, 2> box{0.0, 0.0};
+};
+
+class H5mdWriter {
+public:
+    /// Creates (or replaces) a trajectory file. Throws IoError.
+    static std::unique_ptr<H5mdWriter> create(const std::string& path, const RunParameters& parameters,
+                                              const ParticleConstants& constants);
+    /// Opens an existing trajectory to append frames after its checkpoint; frames stored after
+    /// the checkpoint's step (a run killed between the two writes) are dropped. Throws IoError.
+    static std::unique_ptr<H5mdWriter> openForResume(const std::string& path);
+
+    virtual ~H5mdWriter() = default;
+    /// Appends a frame (positions, velocities, observables) and flushes.
+    virtual void writeFrame(const Snapshot& snapshot) = 0;
+    /// Replaces the stored checkpoint and flushes.
+    virtual void writeCheckpoint(const Checkpoint& checkpoint) = 0;
+    virtual std::int64_t frameCount() const = 0;
+    virtual void close() = 0;
+};
+
+/// What `run --resume` needs: the stored scene and the exact state.
+struct ResumeData {
+    RunParameters parameters;
+    Checkpoint checkpoint;
+};
+/// Throws IoError if the file is not a particles trajectory with a checkpoint.
+ResumeData readResumeData(const std::string& path);
+
+/// The last frame of any H5MD file (ours or another writer's): positions from
+/// /particles/<first group>/position, velocity/radius/mass when present. Throws IoError.
+LoadedFrame readLastFrame(const std::string& path);
+
+} // namespace particles

@@ -1,0 +1,145 @@
+#pragma once
+/// The scene: plain values parsed and validated from a TOML file (DESIGN.md, "Scene file").
+///
+/// Every optional table is an effect; `enabled == false` means the scene does not name it and the
+/// pipeline will not contain it at all. Units are SI-like but free: lengths in world units (m),
+/// time in s, mass = density · π r².
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace particles {
+
+enum class Precision { Float32, Float64 };
+enum class SpawnKind { Lattice, Hex, Random, List, File };
+
+/// Where a value came from, for error messages raised after parsing (at spawn time, say).
+/// A value that came from a `--set` override has file "--set KEY=VALUE" (the override as given)
+/// and line 0, so messages name the override instead of a line of the file.
+struct SourceLocation {
+    std::string file;  ///< scene file path as given, or "--set KEY=VALUE"
+    int line = 0;      ///< 1-based; 0 when unknown or from --set
+    std::string key;   ///< dotted key, e.g. "particles[1].file"
+    /// "file:line: key" ("file: key" when line is 0), the prefix of every scene message, so
+    /// `where.str() + ": what is wrong"` reads like the parser's own errors.
+    std::string str() const;
+};
+
+struct ParticleGroup {
+    SpawnKind spawn = SpawnKind::Lattice;
+    std::int64_t count = 0;            ///< number of disks (for list: the list length)
+    double radius_min = 1.0;           ///< (unit: m) radius, or the low end of a uniform spread
+    double radius_max = 1.0;           ///< (unit: m) equal to radius_min for one size
+    double density = 1.0;              ///< (unit: kg/m²) mass = density · π r²
+    std::array<double, 4> region{};    ///< x0, y0, x1, y1 (unit: m); default the whole world
+    std::array<double, 2> velocity{};  ///< (unit: m/s) initial velocity of every disk
+    double spacing = 0.0;              ///< lattice/hex pitch (unit: m); 0 = 1.1 · largest diameter
+    std::uint64_t seed = 1;            ///< random positions and radius spread
+    std::vector<std::array<double, 2>> positions;  ///< list spawn
+    std::vector<std::array<double, 2>> velocities; ///< list spawn; empty = all `velocity`
+    std::vector<double> radii;                     ///< list spawn; empty = radius / spread
+    std::string file;                  ///< file spawn: H5MD path, resolved against the scene's folder
+    SourceLocation where;              ///< the group's table, for errors found at spawn time
+};
+
+struct TimeSettings {
+    bool dt_auto = true;               ///< dt from the stiffest, lightest contact (NUMERICS.md §1.4)
+    double dt = 0.0;                   ///< (unit: s) used when dt_auto is false
+    std::int64_t steps = 1000;         ///< default run length
+    Precision precision = Precision::Float32;
+    SourceLocation dt_where;
+};
+
+struct GravitySettings {
+    bool enabled = false;
+    std::array<double, 2> acceleration{0.0, -9.81}; ///< (unit: m/s²)
+};
+
+/// Hookean spring + linear dashpot along the normal: F = k·δ − c·(v_rel·n), as LAMMPS gran/hooke.
+struct ContactSettings {
+    bool enabled = false;
+    double stiffness = 1e5;   ///< k (unit: N/m)
+    double damping = 0.0;     ///< c (unit: N·s/m)
+    bool clamp = false;       ///< cut the attractive tail: F = max(F, 0) (NUMERICS.md §2.2)
+};
+
+/// The world's edges as spring-dashpot contacts with infinite mass.
+struct WallSettings {
+    bool enabled = false;
+    double stiffness = 1e5;   ///< (unit: N/m)
+    double damping = 0.0;     ///< (unit: N·s/m)
+    bool clamp = false;
+    std::array<bool, 4> sides{true, true, true, true}; ///< left, right, bottom, top
+};
+
+/// Linear drag: a = −coefficient · v, the same for every disk.
+struct DragSettings {
+    bool enabled = false;
+    double coefficient = 0.0; ///< (unit: 1/s)
+};
+
+/// The seed's mouse drag, scripted: a point moving along keyframes (linear between them, held
+/// after the last) pulls every disk within `radius` with a = strength · (p − x).
+struct AttractorSettings {
+    bool enabled = false;
+    std::vector<std::array<double, 3>> path; ///< time (s), x, y; times strictly increasing
+    double radius = 50.0;     ///< (unit: m)
+    double strength = 1.0;    ///< (unit: 1/s²)
+};
+
+/// Anti-jitter of the seed: a disk slower than min_speed after a step does not move that step.
+struct VelocityThresholdSettings {
+    bool enabled = false;
+    double min_speed = 0.0;   ///< (unit: m/s)
+};
+
+struct OutputSettings {
+    std::string trajectory;   ///< H5MD path; empty = no trajectory unless -o is given
+    std::int64_t every = 100; ///< steps between frames
+};
+
+struct RenderSettings {
+    int width = 1280;
+    int height = 720;
+    std::int64_t every = 50;
+    std::string colormap = "heat";
+    bool max_speed_auto = true;
+    double max_speed = 0.0;
+    std::vector<std::string> overlays; ///< grid, outlines, contacts
+};
+
+struct Scene {
+    std::string source;                ///< the file it came from (for messages)
+    std::string base_dir;              ///< folder that relative paths in the scene refer to
+    std::array<double, 2> world_size{0.0, 0.0}; ///< width, height (unit: m); origin (0,0), y up
+    TimeSettings time;
+    std::vector<ParticleGroup> groups;
+    GravitySettings gravity;
+    ContactSettings contacts;
+    WallSettings walls;
+    DragSettings drag;
+    AttractorSettings attractor;
+    VelocityThresholdSettings velocity_threshold;
+    OutputSettings output;
+    RenderSettings render;
+};
+
+/// Parses and validates a scene file, then applies `overrides` ("dotted.key=value", as --set).
+/// Throws ConfigError naming file, line and key (with a "did you mean" for unknown keys), or
+/// IoError when the file cannot be read.
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// The same from text; `source_name` is used in messages and `base_dir` for relative paths.
+Scene parseScene(const std::string& toml_text, const std::string& source_name,
+                 const std::vector<std::string>& overrides = {}, const std::string& base_dir = ".");
+
+/// The resolved scene (every default filled in) as TOML text. parseScene() of this text gives
+/// back an equal Scene, bit for bit in every number.
+std::string sceneToToml(const Scene& scene);
+
+const char* toString(SpawnKind kind);
+const char* toString(Precision precision);
+
+} // namespace particles

@@ -1,0 +1,39 @@
+#include <string>
+#include <thread>
+
+#include "exec/backends.hpp"
+#include "particles/errors.hpp"
+
+namespace particles {
+
+std::vector<std::string> availableBackends() {
+    std::vector<std::string> names;
+#ifdef PARTICLES_HAVE_TBB
+    names.emplace_back("tbb");
+#endif
+#ifdef PARTICLES_HAVE_OPENMP
+    names.emplace_back("openmp");
+#endif
+    names.emplace_back("serial");
+    return names;
+}
+
+std::unique_ptr<Executor> makeExecutor(std::string_view backend, int threads) {
+    if (threads < 0) throw ConfigError("--threads: must be >= 0 (0 = all cores), got " + std::to_string(threads));
+    if (backend == "serial") {
+        if (threads > 1)
+            throw ConfigError("--threads " + std::to_string(threads) + ": the serial backend runs one thread");
+        return detail::makeSerialExecutor();
+    }
+#ifdef PARTICLES_HAVE_TBB
+    if (backend == "tbb") return detail::makeTbbExecutor(threads);
+#endif
+#ifdef PARTICLES_HAVE_OPENMP
+    if (backend == "openmp") return detail::makeOpenMpExecutor(threads);
+#endif
+    std::string list;
+    for (const auto& name : availableBackends()) list += (list.empty() ? "" : ", ") + name;
+    throw ConfigError("--backend '" + std::string(backend) + "': not available in this build (have: " + list + ")");
+}
+
+} // namespace particles

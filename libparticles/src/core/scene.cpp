@@ -1,0 +1,40 @@
+// Small helpers of the scene types (include/particles/scene.hpp). The parser is io/scene_parser.cpp.
+#include "particles/scene.hpp"
+
+namespace particles {
+
+std::string SourceLocation::str() const {
+    // The same shape as every parser message, so that `where.str() + ": " + what` reads like one:
+    // "scene.toml:12: particles[0]", "--set particles.file=x.h5: particles[0]".
+    std::string out = file.empty() ? std::string("<scene>") : file;
+    if (line > 0) {
+        out += ':';
+        out += std::to_string(line);
+    }
+    if (!key.empty()) {
+        out += ": ";
+        out += key;
+    }
+    return out;
+}
+
+const char* toString(SpawnKind kind) {
+    switch (kind) {
+    case SpawnKind::Lattice: return "lattice";
+    case SpawnKind::Hex: return "hex";
+    case SpawnKind::Random: return "random";
+    case SpawnKind::List: return "list";
+    case SpawnKind::File: return "file";
+    }
+    return "?";
+}
+
+const char* toString(Precision precision) {
+    switch (precision) {
+    case Precision::Float32: return "float32";
+    case Precision::Float64: return "float64";
+    }
+    return "?";
+}
+
+} // namespace particles

@@ -1,0 +1,646 @@
+// The engine: World (ParticleStore) + Pipeline (only the effects the scene names), stepped on an
+// Executor. One template per storage precision.
+//
+// One step, in order (each stage a parallel phase; a phase reads what the previous one wrote):
+//   integrate   d += (a + g)·dt², x += d; zero a; check finite and inside the world
+//   grid        counting sort into cells; every `reorder_every` steps permute the arrays by cell
+//   contacts    two-colour striped pair loop, accumulating into a        depends on: grid
+//   walls       per disk, the enabled sides
+//   drag        a −= c·d/dt
+//   attractor   a += s·(p(t) − x) within its radius
+// Forces are evaluated at the end of a step, so between steps (x, d, a) belong to the same
+// instant and observers can report the step-centred velocity d/dt + ½·(a+g)·dt.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
+
+#include "core/particle_store.hpp"
+#include "core/spawn.hpp"
+#include "core/time_step.hpp"
+#include "grid/hash_grid.hpp"
+#include "grid/stripe_scheduler.hpp"
+#include "particles/errors.hpp"
+#include "particles/simulation.hpp"
+#include "physics/position_verlet.hpp"
+#include "physics/spring_damper.hpp"
+
+namespace particles {
+
+namespace detail {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+std::string num(double v, int precision = 6) {
+    std::ostringstream s;
+    s.precision(precision);
+    s << v;
+    return s.str();
+}
+
+enum class Stage { Integrate, Grid, Contacts, Walls, Drag, Attractor };
+
+std::size_t physicalMemoryBytes() {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? static_cast<std::size_t>(pages) * static_cast<std::size_t>(page) : 0;
+}
+
+std::size_t bytesPerParticle(const Scene& scene) {
+    const std::size_t real = scene.time.precision == Precision::Float64 ? 8 : 4;
+    std::size_t b = 6 * real + 2 * 4;                 // x, y, dx, dy, radius, inv_mass; id maps
+    const bool accel = scene.contacts.enabled || scene.walls.enabled || scene.drag.enabled || scene.attractor.enabled;
+    if (accel) b += 2 * real;                         // ax, ay
+    if (scene.contacts.enabled) b += 4 * 4 + real;    // items, cell_of, bucket, alt; cell_start ≈ 1 per disk
+    return b;
+}
+
+SpawnedParticles fromCheckpoint(const Checkpoint& c) {
+    SpawnedParticles out;
+    const std::size_t n = c.id.size();
+    for (auto* v : {&out.x, &out.y, &out.vx, &out.vy, &out.radius, &out.mass}) v->assign(n, 0.0);
+    for (std::size_t i = 0; i < n && i < c.x.size() && i < c.radius.size() && i < c.inv_mass.size(); ++i) {
+        const auto id = static_cast<std::size_t>(c.id[i]);
+        if (id >= n) continue; // restore() reports a bad permutation
+        out.x[id] = c.x[i];
+        out.y[id] = c.y[i];
+        out.radius[id] = c.radius[i];
+        out.mass[id] = 1.0 / c.inv_mass[i];
+    }
+    return out;
+}
+
+template <class Real>
+class Engine final : public Simulation {
+public:
+    Engine(const Scene& scene, Executor& executor, const SimulationOptions& options, std::vector<std::string>* warnings)
+        : m_scene(scene), m_executor(executor), m_options(options) {
+        const std::size_t estimate = estimateMemoryBytes(scene);
+        const std::size_t memory = physicalMemoryBytes();
+        if (memory > 0 && estimate > memory)
+            throw ConfigError(scene.source + ": this scene needs about " + num(estimate / 1073741824.0, 3) +
+                              " GiB, more than this machine's " + num(memory / 1073741824.0, 3) + " GiB");
+        SpawnedParticles spawned = options.resume_from ? fromCheckpoint(*options.resume_from)
+                                                       : spawnParticles(scene, options.frame_loader);
+        const std::size_t n = spawned.size();
+        double mass_min = std::numeric_limits<double>::infinity(), radius_max = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+            mass_min = std::min(mass_min, spawned.mass[i]);
+            // The stored (Real) radius: a resumed run derives the same grid from its checkpoint.
+            radius_max = std::max(radius_max, static_cast<double>(static_cast<Real>(spawned.radius[i])));
+        }
+        m_time_step = analyseTimeStep(scene, mass_min, radius_max, options.force_dt || options.resume_from, warnings);
+        if (options.resume_from) {
+            // The stored dt, not one recomputed from float-rounded masses: bit-for-bit continuation.
+            m_time_step.dt = options.resume_from->dt;
+            if (m_time_step.contact_time > 0) m_time_step.steps_per_contact = m_time_step.contact_time / m_time_step.dt;
+        }
+        m_dt = m_time_step.dt;
+        if (!(m_dt > 0.0) || !std::isfinite(m_dt))
+            throw ConfigError(scene.time.dt_where.str() + ": dt must be a finite number > 0");
+        buildPipeline();
+
+        m_store.resize(n);
+        if (!m_has_accel) {
+            m_store.ax.clear();
+            m_store.ay.clear();
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            m_store.x[i] = static_cast<Real>(spawned.x[i]);
+            m_store.y[i] = static_cast<Real>(spawned.y[i]);
+            // The dashpot of the first force evaluation sees v0 (H12).
+            m_store.dx[i] = static_cast<Real>(spawned.vx[i] * m_dt);
+            m_store.dy[i] = static_cast<Real>(spawned.vy[i] * m_dt);
+            m_store.radius[i] = static_cast<Real>(spawned.radius[i]);
+            m_store.inv_mass[i] = static_cast<Real>(1.0 / spawned.mass[i]);
+            m_store.id[i] = static_cast<std::uint32_t>(i);
+            m_store.index_of_id[i] = static_cast<std::uint32_t>(i);
+        }
+        if (m_has_grid) {
+            // Largest contact distance is 2·r_max. Cells near one per disk keep the grid small.
+            m_grid.configure(scene.world_size[0], scene.world_size[1], 2.0 * radius_max, std::max<std::size_t>(4 * n, 1024));
+        }
+        m_chunk_ok.assign(std::max(1, chunkCount(n)), 1);
+        computeForces(/*reorder=*/true);
+        // d_0 = v0·dt − ½·a_0·dt² (H12): the first step then lands on x0 + v0·dt + ½·a0·dt².
+        const Real half_dt2 = static_cast<Real>(0.5 * m_dt * m_dt);
+        const Real gx = static_cast<Real>(gravityX()), gy = static_cast<Real>(gravityY());
+        for (std::size_t i = 0; i < n; ++i) {
+            const Real ax = m_has_accel ? m_store.ax[i] : Real(0), ay = m_has_accel ? m_store.ay[i] : Real(0);
+            m_store.dx[i] -= (ax + gx) * half_dt2;
+            m_store.dy[i] -= (ay + gy) * half_dt2;
+        }
+        m_times = {};
+    }
+
+    void advance(std::int64_t steps) override {
+        const auto start = Clock::now();
+        for (std::int64_t k = 0; k < steps; ++k) stepOnce();
+        m_times.total += seconds(start, Clock::now());
+    }
+
+    std::int64_t step() const override { return m_step; }
+    double time() const override { return static_cast<double>(m_step) * m_dt; }
+    double dt() const override { return m_dt; }
+    std::size_t particleCount() const override { return m_store.size(); }
+    const Scene& scene() const override { return m_scene; }
+    const TimeStepInfo& timeStepInfo() const override { return m_time_step; }
+    const PhaseTimes& phaseTimes() const override { return m_times; }
+    void resetPhaseTimes() override { m_times = {}; }
+
+    std::vector<std::string> pipeline() const override {
+        std::vector<std::string> lines;
+        for (Stage stage : m_pipeline) lines.push_back(describe(stage));
+        return lines;
+    }
+
+    std::size_t memoryBytes() const override {
+        std::size_t b = m_store.bytes() + m_grid.bytes() + m_alt_real.capacity() * sizeof(Real) +
+                        m_alt_index.capacity() * sizeof(std::uint32_t);
+        if (!m_has_accel) b -= 2 * m_store.size() * sizeof(Real);
+        return b;
+    }
+
+    GridInfo gridInfo() const override {
+        GridInfo info;
+        if (!m_has_grid) return info;
+        info.cells_x = m_grid.cellsX();
+        info.cells_y = m_grid.cellsY();
+        info.cell_size = m_grid.cellSize();
+        info.stripes = m_grid.stripeCount();
+        info.stripe_width = m_grid.stripeWidth();
+        info.stripe_axis = m_grid.uIsX() ? 'x' : 'y';
+        return info;
+    }
+
+    void snapshot(Snapshot& out) const override {
+        const std::size_t n = m_store.size();
+        out.step = m_step;
+        out.time = time();
+        out.position.resize(2 * n);
+        out.velocity.resize(2 * n);
+        const double inv_dt = 1.0 / m_dt, half_dt = 0.5 * m_dt;
+        m_executor.parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
+            const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            for (std::size_t id = begin; id < end; ++id) {
+                const std::size_t i = m_store.index_of_id[id];
+                out.position[2 * id] = m_store.x[i];
+                out.position[2 * id + 1] = m_store.y[i];
+                out.velocity[2 * id] = velocity(m_store.dx[i], accelX(i), inv_dt, half_dt);
+                out.velocity[2 * id + 1] = velocity(m_store.dy[i], accelY(i), inv_dt, half_dt);
+            }
+        });
+        out.observables = observables();
+    }
+
+    Observables observables() const override {
+        const std::size_t n = m_store.size();
+        const int chunks = std::max(1, chunkCount(n));
+        // Partial sums per task, added in task order: deterministic for any executor.
+        struct Partial {
+            double kinetic = 0, potential = 0, max_overlap = 0;
+            std::int64_t contacts = 0;
+        };
+        std::vector<Partial> per_chunk(chunks);
+        const double inv_dt = 1.0 / m_dt, half_dt = 0.5 * m_dt;
+        const double gx = gravityX(), gy = gravityY();
+        const SpringDamper<double> wall{m_scene.walls.stiffness, m_scene.walls.damping, m_scene.walls.clamp};
+        const double W = m_scene.world_size[0], H = m_scene.world_size[1];
+        const auto& sides = m_scene.walls.sides;
+        m_executor.parallelFor(chunks, [&](int chunk) {
+            Partial p;
+            const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            for (std::size_t i = begin; i < end; ++i) {
+                const double m = 1.0 / static_cast<double>(m_store.inv_mass[i]);
+                const double vx = velocity(m_store.dx[i], accelX(i), inv_dt, half_dt);
+                const double vy = velocity(m_store.dy[i], accelY(i), inv_dt, half_dt);
+                p.kinetic += 0.5 * m * (vx * vx + vy * vy);
+                const double x = m_store.x[i], y = m_store.y[i], r = m_store.radius[i];
+                p.potential -= m * (gx * x + gy * y);
+                if (m_scene.walls.enabled) {
+                    const double gaps[4] = {x, W - x, y, H - y};
+                    for (int side = 0; side < 4; ++side) {
+                        if (!sides[side]) continue;
+                        const double delta = r - gaps[side];
+                        if (delta > 0) {
+                            p.potential += wall.energy(delta);
+                            p.max_overlap = std::max(p.max_overlap, delta);
+                        }
+                    }
+                }
+            }
+            per_chunk[chunk] = p;
+        });
+        Observables o;
+        for (const auto& p : per_chunk) {
+            o.kinetic_energy += p.kinetic;
+            o.potential_energy += p.potential;
+            o.max_overlap = std::max(o.max_overlap, p.max_overlap);
+        }
+        if (m_has_grid) {
+            const int stripes = m_grid.stripeCount();
+            std::vector<Partial> per_stripe(stripes);
+            const SpringDamper<double> law{m_scene.contacts.stiffness, m_scene.contacts.damping, m_scene.contacts.clamp};
+            const Real* x = m_store.x.data();
+            const Real* y = m_store.y.data();
+            const Real* radius = m_store.radius.data();
+            const std::uint32_t* ids = m_store.id.data();
+            m_executor.parallelFor(stripes, [&](int s) {
+                Partial p;
+                forEachTouchingPairInStripe(m_grid, s, x, y, radius,
+                                            [&](std::uint32_t i, std::uint32_t j, Real rx, Real ry, Real d2, Real S) {
+                                                const auto g = contactGeometry(rx, ry, d2, S, ids[i], ids[j]);
+                                                p.potential += law.energy(g.delta);
+                                                p.max_overlap = std::max(p.max_overlap, static_cast<double>(g.delta));
+                                                ++p.contacts;
+                                            });
+                per_stripe[s] = p;
+            });
+            for (const auto& p : per_stripe) {
+                o.potential_energy += p.potential;
+                o.max_overlap = std::max(o.max_overlap, p.max_overlap);
+                o.contact_count += p.contacts;
+            }
+        }
+        o.total_energy = o.kinetic_energy + o.potential_energy;
+        return o;
+    }
+
+    ParticleConstants constants() const override {
+        ParticleConstants c;
+        const std::size_t n = m_store.size();
+        c.radius.resize(n);
+        c.mass.resize(n);
+        for (std::size_t id = 0; id < n; ++id) {
+            const std::size_t i = m_store.index_of_id[id];
+            c.radius[id] = m_store.radius[i];
+            c.mass[id] = 1.0 / static_cast<double>(m_store.inv_mass[i]);
+        }
+        return c;
+    }
+
+    void checkpoint(Checkpoint& out) const override {
+        const std::size_t n = m_store.size();
+        out.step = m_step;
+        out.time = time();
+        out.dt = m_dt;
+        out.precision_bits = sizeof(Real) * 8;
+        out.id.assign(m_store.id.begin(), m_store.id.end());
+        auto copy = [n](const std::vector<Real>& from, std::vector<double>& to) {
+            to.assign(n, 0.0);
+            for (std::size_t i = 0; i < from.size(); ++i) to[i] = from[i];
+        };
+        copy(m_store.x, out.x);
+        copy(m_store.y, out.y);
+        copy(m_store.dx, out.dx);
+        copy(m_store.dy, out.dy);
+        copy(m_store.ax, out.ax);
+        copy(m_store.ay, out.ay);
+        copy(m_store.radius, out.radius);
+        copy(m_store.inv_mass, out.inv_mass);
+    }
+
+    void restore(const Checkpoint& c) override {
+        const std::size_t n = m_store.size();
+        if (c.id.size() != n || c.x.size() != n || c.dx.size() != n || c.ax.size() != n || c.radius.size() != n)
+            throw ConfigError("checkpoint holds " + std::to_string(c.id.size()) + " particles, the scene " + std::to_string(n));
+        if (c.precision_bits != static_cast<int>(sizeof(Real) * 8))
+            throw ConfigError("checkpoint was written in float" + std::to_string(c.precision_bits) + ", the scene runs float" +
+                              std::to_string(sizeof(Real) * 8));
+        if (c.dt != m_dt) throw ConfigError("checkpoint dt " + num(c.dt, 17) + " differs from the scene's " + num(m_dt, 17));
+        std::vector<bool> seen(n, false);
+        for (std::size_t i = 0; i < n; ++i) {
+            if (c.id[i] < 0 || static_cast<std::size_t>(c.id[i]) >= n || seen[c.id[i]])
+                throw ConfigError("checkpoint ids are not a permutation of 0.." + std::to_string(n - 1));
+            seen[c.id[i]] = true;
+            m_store.id[i] = static_cast<std::uint32_t>(c.id[i]);
+            m_store.index_of_id[c.id[i]] = static_cast<std::uint32_t>(i);
+            m_store.x[i] = static_cast<Real>(c.x[i]);
+            m_store.y[i] = static_cast<Real>(c.y[i]);
+            m_store.dx[i] = static_cast<Real>(c.dx[i]);
+            m_store.dy[i] = static_cast<Real>(c.dy[i]);
+            if (m_has_accel) {
+                m_store.ax[i] = static_cast<Real>(c.ax[i]);
+                m_store.ay[i] = static_cast<Real>(c.ay[i]);
+            }
+            m_store.radius[i] = static_cast<Real>(c.radius[i]);
+            m_store.inv_mass[i] = static_cast<Real>(c.inv_mass[i]);
+        }
+        m_step = c.step;
+        // The grid is derived state: rebuilt from the restored order, exactly as it was.
+        if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, m_executor);
+    }
+
+private:
+    double gravityX() const { return m_scene.gravity.enabled ? m_scene.gravity.acceleration[0] : 0.0; }
+    double gravityY() const { return m_scene.gravity.enabled ? m_scene.gravity.acceleration[1] : 0.0; }
+    double accelX(std::size_t i) const { return (m_has_accel ? double(m_store.ax[i]) : 0.0) + gravityX(); }
+    double accelY(std::size_t i) const { return (m_has_accel ? double(m_store.ay[i]) : 0.0) + gravityY(); }
+    static double velocity(Real d, double a, double inv_dt, double half_dt) { return double(d) * inv_dt + a * half_dt; }
+
+    void buildPipeline() {
+        const Scene& s = m_scene;
+        m_has_grid = s.contacts.enabled;
+        m_has_accel = s.contacts.enabled || s.walls.enabled || s.drag.enabled || s.attractor.enabled;
+        m_pipeline.push_back(Stage::Integrate);
+        if (s.contacts.enabled) {
+            m_pipeline.push_back(Stage::Grid);
+            m_pipeline.push_back(Stage::Contacts);
+        }
+        if (s.walls.enabled) m_pipeline.push_back(Stage::Walls);
+        if (s.drag.enabled) m_pipeline.push_back(Stage::Drag);
+        if (s.attractor.enabled) m_pipeline.push_back(Stage::Attractor);
+    }
+
+    std::string describe(Stage stage) const {
+        const Scene& s = m_scene;
+        switch (stage) {
+        case Stage::Integrate: {
+            std::string line = "integrate   position Verlet, displacement form, " +
+                               std::string(sizeof(Real) == 4 ? "float32" : "float64");
+            if (s.gravity.enabled)
+                line += "; gravity [" + num(s.gravity.acceleration[0]) + ", " + num(s.gravity.acceleration[1]) + "]";
+            if (s.velocity_threshold.enabled) line += "; velocity threshold " + num(s.velocity_threshold.min_speed);
+            return line;
+        }
+        case Stage::Grid:
+            return "grid        counting sort into " + std::to_string(m_grid.cellsX()) + " x " +
+                   std::to_string(m_grid.cellsY()) + " cells of " + num(m_grid.cellSize()) + "; reorder every " +
+                   std::to_string(m_options.reorder_every) + " steps";
+        case Stage::Contacts:
+            return "contacts    spring-dashpot k = " + num(s.contacts.stiffness) + ", c = " + num(s.contacts.damping) +
+                   (s.contacts.clamp ? ", clamped" : "") + "; " + std::to_string(m_grid.stripeCount()) +
+                   " stripes of " + std::to_string(m_grid.stripeWidth()) + " columns along " +
+                   (m_grid.uIsX() ? "x" : "y") + ", two colours";
+        case Stage::Walls: {
+            static const char* names[4] = {"left", "right", "bottom", "top"};
+            std::string sides;
+            for (int k = 0; k < 4; ++k)
+                if (s.walls.sides[k]) sides += (sides.empty() ? "" : ",") + std::string(names[k]);
+            return "walls       " + sides + ": k = " + num(s.walls.stiffness) + ", c = " + num(s.walls.damping) +
+                   (s.walls.clamp ? ", clamped" : "");
+        }
+        case Stage::Drag: return "drag        a -= " + num(s.drag.coefficient) + " * v";
+        case Stage::Attractor:
+            return "attractor   " + std::to_string(s.attractor.path.size()) + " keyframes, radius " +
+                   num(s.attractor.radius) + ", strength " + num(s.attractor.strength);
+        }
+        return {};
+    }
+
+    void stepOnce() {
+        auto t0 = Clock::now();
+        integrate();
+        auto t1 = Clock::now();
+        m_times.integrate += seconds(t0, t1);
+        ++m_step;
+        computeForces(m_options.reorder_every > 0 && m_step % m_options.reorder_every == 0);
+    }
+
+    void integrate() {
+        const std::size_t n = m_store.size();
+        const Real dt2 = static_cast<Real>(m_dt * m_dt);
+        const Real gx = static_cast<Real>(gravityX()), gy = static_cast<Real>(gravityY());
+        const Real min_step = static_cast<Real>(m_scene.velocity_threshold.min_speed * m_dt);
+        const IntegrateBounds bounds{m_scene.world_size[0], m_scene.world_size[1]};
+        auto& p = m_store;
+        const int chunks = std::max(1, chunkCount(n));
+        auto run = [&](auto has_accel, auto threshold) {
+            m_executor.parallelFor(chunks, [&](int chunk) {
+                const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+                m_chunk_ok[chunk] = integrateRange<Real, decltype(has_accel)::value, decltype(threshold)::value>(
+                    p.x.data(), p.y.data(), p.dx.data(), p.dy.data(), p.ax.data(), p.ay.data(), begin, end, dt2, gx, gy,
+                    min_step, bounds);
+            });
+        };
+        using T = std::true_type;
+        using F = std::false_type;
+        const bool threshold = m_scene.velocity_threshold.enabled;
+        if (m_has_accel) threshold ? run(T{}, T{}) : run(T{}, F{});
+        else threshold ? run(F{}, T{}) : run(F{}, F{});
+        for (int chunk = 0; chunk < chunks; ++chunk)
+            if (!m_chunk_ok[chunk]) reportEscape(chunk);
+    }
+
+    [[noreturn]] void reportEscape(int chunk) const {
+        const std::size_t n = m_store.size();
+        const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+        const double W = m_scene.world_size[0], H = m_scene.world_size[1];
+        for (std::size_t i = begin; i < end; ++i) {
+            const double x = m_store.x[i], y = m_store.y[i];
+            if (x >= 0 && x <= W && y >= 0 && y <= H) continue;
+            const std::int64_t id = m_store.id[i];
+            const std::int64_t step = m_step + 1;
+            std::string what, cause;
+            const double dt = m_dt;
+            const std::string dt_text = "dt = " + num(dt) + " s" +
+                                        (m_time_step.steps_per_contact > 0 ? ", " + num(m_time_step.steps_per_contact, 3) +
+                                                                                 " steps per contact"
+                                                                           : "") +
+                                        (m_time_step.dt_critical > 0 ? ", dt/dt_crit = " + num(dt / m_time_step.dt_critical, 3) : "");
+            if (!std::isfinite(x) || !std::isfinite(y)) {
+                what = "has a non-finite position (" + num(x) + ", " + num(y) + ")";
+                cause = "likely cause: dt too large for the stiffness (" + dt_text + ")";
+            } else {
+                what = "left the world [0, " + num(W) + "] x [0, " + num(H) + "] at (" + num(x) + ", " + num(y) + ")";
+                const int side = x < 0 ? 0 : x > W ? 1 : y < 0 ? 2 : 3;
+                static const char* names[4] = {"left", "right", "bottom", "top"};
+                if (!m_scene.walls.enabled || !m_scene.walls.sides[side])
+                    cause = std::string("likely cause: there is no wall on the ") + names[side] +
+                            " side; add [walls] (sides) or make the world larger";
+                else
+                    cause = std::string("likely cause: it went through the ") + names[side] +
+                            " wall: dt too large for walls.stiffness, or faster than the design speed r*sqrt(k/m) (" +
+                            dt_text + ")";
+            }
+            throw SimulationError("particle " + std::to_string(id) + " " + what + " at step " + std::to_string(step) +
+                                      " (t = " + num(step * dt) + " s); " + cause,
+                                  id, step);
+        }
+        throw SimulationError("a chunk failed its bounds check without a bad particle", -1, m_step + 1);
+    }
+
+    void computeForces(bool reorder) {
+        for (Stage stage : m_pipeline) {
+            const auto t0 = Clock::now();
+            switch (stage) {
+            case Stage::Integrate: continue; // runs at the start of the next step
+            case Stage::Grid:
+                m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), m_executor);
+                if (reorder) reorderByCell();
+                m_times.grid += seconds(t0, Clock::now());
+                break;
+            case Stage::Contacts:
+                contacts();
+                m_times.contacts += seconds(t0, Clock::now());
+                break;
+            case Stage::Walls:
+                walls();
+                m_times.walls += seconds(t0, Clock::now());
+                break;
+            case Stage::Drag:
+                drag();
+                m_times.effects += seconds(t0, Clock::now());
+                break;
+            case Stage::Attractor:
+                attractor();
+                m_times.effects += seconds(t0, Clock::now());
+                break;
+            }
+        }
+    }
+
+    /// Permutes every array into cell order (HOOMD's swap-in "_alt" buffers), so the pair loop
+    /// walks memory nearly in order. Accelerations are zero here (integrate consumed them) and
+    /// are not moved.
+    void reorderByCell() {
+        const std::size_t n = m_store.size();
+        const std::uint32_t* order = m_grid.items();
+        const int chunks = std::max(1, chunkCount(n));
+        auto gather = [&](auto& array, auto& alt) {
+            alt.resize(n);
+            m_executor.parallelFor(chunks, [&](int chunk) {
+                const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+                for (std::size_t k = begin; k < end; ++k) alt[k] = array[order[k]];
+            });
+            array.swap(alt);
+        };
+        for (auto* array : {&m_store.x, &m_store.y, &m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass})
+            gather(*array, m_alt_real);
+        gather(m_store.id, m_alt_index);
+        m_executor.parallelFor(chunks, [&](int chunk) {
+            const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            for (std::size_t k = begin; k < end; ++k) m_store.index_of_id[m_store.id[k]] = static_cast<std::uint32_t>(k);
+        });
+        m_grid.markSorted(m_executor);
+    }
+
+    void contacts() {
+        auto& p = m_store;
+        Real* ax = p.ax.data();
+        Real* ay = p.ay.data();
+        const Real* x = p.x.data();
+        const Real* y = p.y.data();
+        const Real* dx = p.dx.data();
+        const Real* dy = p.dy.data();
+        const Real* radius = p.radius.data();
+        const Real* inv_mass = p.inv_mass.data();
+        const std::uint32_t* ids = p.id.data();
+        const SpringDamper<Real> law{static_cast<Real>(m_scene.contacts.stiffness),
+                                     static_cast<Real>(m_scene.contacts.damping), m_scene.contacts.clamp};
+        const Real inv_dt = static_cast<Real>(1.0 / m_dt);
+        runStriped(m_executor, m_grid.stripeCount(), [&](int s) {
+            forEachTouchingPairInStripe(m_grid, s, x, y, radius,
+                                        [&](std::uint32_t i, std::uint32_t j, Real rx, Real ry, Real d2, Real S) {
+                                            const auto g = contactGeometry(rx, ry, d2, S, ids[i], ids[j]);
+                                            const Real v_normal = ((dx[j] - dx[i]) * g.nx + (dy[j] - dy[i]) * g.ny) * inv_dt;
+                                            const Real f = law.force(g.delta, v_normal);
+                                            const Real fx = f * g.nx, fy = f * g.ny;
+                                            ax[i] -= fx * inv_mass[i];
+                                            ay[i] -= fy * inv_mass[i];
+                                            ax[j] += fx * inv_mass[j];
+                                            ay[j] += fy * inv_mass[j];
+                                        });
+        });
+    }
+
+    template <class Body>
+    void perParticle(Body&& body) {
+        const std::size_t n = m_store.size();
+        m_executor.parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
+            const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            for (std::size_t i = begin; i < end; ++i) body(i);
+        });
+    }
+
+    void walls() {
+        auto& p = m_store;
+        const SpringDamper<Real> law{static_cast<Real>(m_scene.walls.stiffness), static_cast<Real>(m_scene.walls.damping),
+                                     m_scene.walls.clamp};
+        const Real inv_dt = static_cast<Real>(1.0 / m_dt);
+        const Real W = static_cast<Real>(m_scene.world_size[0]), H = static_cast<Real>(m_scene.world_size[1]);
+        const auto sides = m_scene.walls.sides;
+        perParticle([&](std::size_t i) {
+            const Real r = p.radius[i], im = p.inv_mass[i];
+            const Real vx = p.dx[i] * inv_dt, vy = p.dy[i] * inv_dt;
+            // v_n is the disk's velocity along the wall's inward normal.
+            if (sides[0] && p.x[i] < r) p.ax[i] += law.force(r - p.x[i], vx) * im;
+            if (sides[1] && W - p.x[i] < r) p.ax[i] -= law.force(r - (W - p.x[i]), -vx) * im;
+            if (sides[2] && p.y[i] < r) p.ay[i] += law.force(r - p.y[i], vy) * im;
+            if (sides[3] && H - p.y[i] < r) p.ay[i] -= law.force(r - (H - p.y[i]), -vy) * im;
+        });
+    }
+
+    void drag() {
+        auto& p = m_store;
+        const Real rate = static_cast<Real>(m_scene.drag.coefficient / m_dt);
+        perParticle([&](std::size_t i) {
+            p.ax[i] -= rate * p.dx[i];
+            p.ay[i] -= rate * p.dy[i];
+        });
+    }
+
+    std::array<double, 2> attractorPosition(double t) const {
+        const auto& path = m_scene.attractor.path;
+        if (t <= path.front()[0]) return {path.front()[1], path.front()[2]};
+        for (std::size_t k = 1; k < path.size(); ++k) {
+            if (t <= path[k][0]) {
+                const double u = (t - path[k - 1][0]) / (path[k][0] - path[k - 1][0]);
+                return {path[k - 1][1] + u * (path[k][1] - path[k - 1][1]), path[k - 1][2] + u * (path[k][2] - path[k - 1][2])};
+            }
+        }
+        return {path.back()[1], path.back()[2]};
+    }
+
+    void attractor() {
+        auto& p = m_store;
+        const auto target = attractorPosition(time());
+        const Real px = static_cast<Real>(target[0]), py = static_cast<Real>(target[1]);
+        const Real r2 = static_cast<Real>(m_scene.attractor.radius * m_scene.attractor.radius);
+        const Real strength = static_cast<Real>(m_scene.attractor.strength);
+        perParticle([&](std::size_t i) {
+            const Real rx = px - p.x[i], ry = py - p.y[i];
+            if (rx * rx + ry * ry < r2) {
+                p.ax[i] += strength * rx;
+                p.ay[i] += strength * ry;
+            }
+        });
+    }
+
+    Scene m_scene;
+    Executor& m_executor;
+    SimulationOptions m_options;
+    TimeStepInfo m_time_step;
+    double m_dt = 0.0;
+    std::int64_t m_step = 0;
+    std::vector<Stage> m_pipeline;
+    bool m_has_grid = false;
+    bool m_has_accel = false;
+    ParticleStore<Real> m_store;
+    HashGrid m_grid;
+    std::vector<Real> m_alt_real;
+    std::vector<std::uint32_t> m_alt_index;
+    std::vector<char> m_chunk_ok; // per-task condition records, checked after the phase
+    PhaseTimes m_times;
+};
+
+} // namespace
+} // namespace detail
+
+std::size_t estimateMemoryBytes(const Scene& scene) {
+    return detail::countParticles(scene) * detail::bytesPerParticle(scene) + (1u << 16);
+}
+
+std::unique_ptr<Simulation> Simulation::create(const Scene& scene, Executor& executor, const SimulationOptions& options,
+                                               std::vector<std::string>* warnings) {
+    if (scene.time.precision == Precision::Float64)
+        return std::make_unique<detail::Engine<double>>(scene, executor, options, warnings);
+    return std::make_unique<detail::Engine<float>>(scene, executor, options, warnings);
+}
+
+} // namespace particles

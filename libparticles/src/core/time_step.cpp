@@ -1,0 +1,108 @@
+#include "core/time_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "particles/errors.hpp"
+
+namespace particles::detail {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kStepsPerContact = 50.0; // MercuryDPM's t_c/50 (NUMERICS.md §1.4)
+constexpr double kCeilingFraction = 0.3;
+
+std::string fmt(double v) {
+    std::ostringstream s;
+    s.precision(4);
+    s << v;
+    return s.str();
+}
+} // namespace
+
+double dampingRatio(double stiffness, double damping, double mass_eff) {
+    return damping / (2.0 * std::sqrt(stiffness * mass_eff));
+}
+
+double contactTime(double stiffness, double damping, double mass_eff) {
+    const double omega0 = std::sqrt(stiffness / mass_eff);
+    const double zeta = dampingRatio(stiffness, damping, mass_eff);
+    // Overdamped contacts never rebound; the undamped half period is the time scale left.
+    if (zeta >= 1.0) return kPi / omega0;
+    return kPi / (omega0 * std::sqrt(1.0 - zeta * zeta));
+}
+
+double criticalProduct(double zeta) { return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta); }
+
+TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_max, bool force,
+                             std::vector<std::string>* warnings) {
+    TimeStepInfo info;
+    info.mass_min = mass_min;
+    info.radius_max = radius_max;
+    info.dt_auto = scene.time.dt_auto;
+    const auto& contacts = scene.contacts;
+    const auto& walls = scene.walls;
+    const double inf = std::numeric_limits<double>::infinity();
+
+    double t_c = inf;
+    if (contacts.enabled) {
+        t_c = contactTime(contacts.stiffness, contacts.damping, 0.5 * mass_min);
+        info.governing = "disk pair";
+    }
+    if (walls.enabled) {
+        const double t_wall = contactTime(walls.stiffness, walls.damping, mass_min);
+        if (t_wall < t_c) {
+            t_c = t_wall;
+            info.governing = "wall";
+        }
+    }
+
+    double dt_crit = inf;
+    if (contacts.enabled || walls.enabled) {
+        double omega2 = 0.0, zeta_top = 0.0;
+        if (contacts.enabled) {
+            const double k = contacts.stiffness;
+            omega2 = 6.0 * k / mass_min;
+            if (walls.enabled) omega2 = std::max(omega2, (3.0 * k + walls.stiffness) / mass_min);
+            const double omega_pair = std::sqrt(2.0 * k / mass_min);
+            zeta_top = dampingRatio(k, contacts.damping, 0.5 * mass_min) * std::sqrt(omega2) / omega_pair;
+        } else {
+            omega2 = walls.stiffness / mass_min;
+            zeta_top = dampingRatio(walls.stiffness, walls.damping, mass_min);
+        }
+        dt_crit = criticalProduct(zeta_top) / std::sqrt(omega2);
+    }
+    info.contact_time = std::isfinite(t_c) ? t_c : 0.0;
+    info.dt_critical = std::isfinite(dt_crit) ? dt_crit : 0.0;
+    info.dt_ceiling = std::isfinite(dt_crit) ? kCeilingFraction * dt_crit : 0.0;
+
+    if (scene.time.dt_auto) {
+        if (!std::isfinite(t_c))
+            throw ConfigError(scene.time.dt_where.str() +
+                              ": dt = \"auto\" needs [contacts] or [walls] to set a time scale; give a number");
+        info.dt = std::min(t_c / kStepsPerContact, kCeilingFraction * dt_crit);
+    } else {
+        info.dt = scene.time.dt;
+        if (std::isfinite(dt_crit) && info.dt > dt_crit) {
+            const std::string msg = scene.time.dt_where.str() + ": dt = " + fmt(info.dt) +
+                                    " s is above the stable limit " + fmt(dt_crit) +
+                                    " s of a dense pile with this stiffness, damping and lightest mass " +
+                                    fmt(mass_min) + " (NUMERICS.md §1.3); dt = \"auto\" gives " +
+                                    fmt(std::min(t_c / kStepsPerContact, kCeilingFraction * dt_crit)) + " s";
+            if (!force) throw ConfigError(msg + ", or pass --force to run anyway");
+            if (warnings) warnings->push_back(msg + "; running anyway (--force)");
+        } else if (warnings && std::isfinite(dt_crit) && info.dt > kCeilingFraction * dt_crit) {
+            warnings->push_back("dt = " + fmt(info.dt) + " s is above 0.3 of the dense-pile limit (" +
+                                fmt(dt_crit) + " s): contacts opening and closing may pump energy in");
+        }
+        if (warnings && std::isfinite(t_c) && t_c / info.dt < 10.0)
+            warnings->push_back("dt = " + fmt(info.dt) + " s gives only " + fmt(t_c / info.dt) +
+                                " steps per contact (t_c = " + fmt(t_c) + " s); restitution will be inaccurate");
+    }
+    info.steps_per_contact = std::isfinite(t_c) ? t_c / info.dt : 0.0;
+    return info;
+}
+
+} // namespace particles::detail

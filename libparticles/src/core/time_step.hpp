@@ -1,0 +1,31 @@
+#pragma once
+// Time-step rules of NUMERICS.md §1.
+//
+//   contact time   t_c = π/ω_d, ω_d = ω0·√(1−ζ²), ω0 = √(k/m_eff), ζ = c/(2√(k·m_eff))
+//                  m_eff = m/2 for an equal disk pair, m for a disk on a wall (infinite mass)
+//   dense pile     ω_max² = 6k/m (triangular lattice: Σ n nᵀ = 3I over 6 neighbours), and with a
+//                  wall beside it max(6k, 3k + k_wall)/m; the dashpots scale with the springs, so
+//                  the top mode has ζ_top = ζ_pair·ω_max/ω_pair; stable while
+//                  ω_max·dt < 2(√(1+ζ_top²) − ζ_top)  (§1.2, Schur–Cohn for this scheme)
+//   auto           dt = min(t_c/50, 0.3·dt_crit)       (§1.4: contact switching pumps energy in
+//                  well below the linear limit: 0.3 keeps it within ~1 %)
+
+#include <string>
+#include <vector>
+
+#include "particles/scene.hpp"
+#include "particles/simulation.hpp"
+
+namespace particles::detail {
+
+double contactTime(double stiffness, double damping, double mass_eff);
+double dampingRatio(double stiffness, double damping, double mass_eff);
+/// h_crit = ω·dt_crit of the lagged-dashpot position Verlet for damping ratio ζ.
+double criticalProduct(double zeta);
+
+/// Fills dt, t_c, steps per contact, dt_crit and the ceiling. When the scene's dt is set and above
+/// the stable limit, throws ConfigError (unless force) and otherwise appends warnings.
+TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_max, bool force,
+                             std::vector<std::string>* warnings);
+
+} // namespace particles::detail

@@ -1,0 +1,21 @@
+# Tests link the static libraries with src/ on the include path (as Box2D's tests do), so they can
+# reach internal headers. Every test runs over every compiled backend where it touches the engine.
+include(GoogleTest)
+
+add_executable(core_tests
+  support/test_main.cpp
+  io/scene_parser_test.cpp
+)
+target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(core_tests PRIVATE particles::core GTest::gtest)
+target_compile_definitions(core_tests PRIVATE PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(h5md_tests
+  support/test_main.cpp
+  io/h5md_test.cpp
+)
+target_include_directories(h5md_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(h5md_tests PRIVATE particles::h5md GTest::gtest ${HDF5_C_LIBRARIES})
+target_compile_definitions(h5md_tests PRIVATE PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(h5md_tests DISCOVERY_TIMEOUT 60)

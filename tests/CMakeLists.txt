@@ -5,9 +5,16 @@ include(GoogleTest)
 add_executable(core_tests
   support/test_main.cpp
   io/scene_parser_test.cpp
+  core/determinism_test.cpp
+  core/spawn_test.cpp
+  exec/executor_test.cpp
+  grid/hash_grid_test.cpp
+  physics/collision_test.cpp
+  physics/energy_test.cpp
+  physics/statics_test.cpp
 )
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(core_tests PRIVATE particles::core GTest::gtest)
+target_link_libraries(core_tests PRIVATE particles::core GTest::gtest GTest::gmock)
 target_compile_definitions(core_tests PRIVATE PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
@@ -19,3 +26,17 @@ target_include_directories(h5md_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles
 target_link_libraries(h5md_tests PRIVATE particles::h5md GTest::gtest ${HDF5_C_LIBRARIES})
 target_compile_definitions(h5md_tests PRIVATE PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(h5md_tests DISCOVERY_TIMEOUT 60)
+
+# End-to-end: runs the `particles` binary as a user would (exit codes, messages, files).
+add_executable(cli_tests
+  support/test_main.cpp
+  apps/cli_test.cpp
+)
+target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cli_tests PRIVATE particles::h5md GTest::gtest)
+target_compile_definitions(cli_tests PRIVATE
+  PARTICLES_BINARY="$<TARGET_FILE:particles>"
+  PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(cli_tests particles)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)

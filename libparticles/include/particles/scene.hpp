@@ -128,15 +128,31 @@ struct Scene {
 
 /// Parses and validates a scene file, then applies `overrides` ("dotted.key=value", as --set).
 /// Throws ConfigError naming file, line and key (with a "did you mean" for unknown keys), or
-/// IoError when the file cannot be read.
+/// IoError when the file cannot be read. Relative paths in the scene (particles.file) are resolved
+/// against the file's folder; Scene::source is `path` as given.
+///
+/// Every ConfigError reads "<file>:<line>: <dotted key>: <what is wrong>", e.g.
+/// "scene.toml:4: particles[0].radius: must be > 0, got -1"; a TOML syntax error reads
+/// "<file>:<line>:<column>: TOML syntax error: …"; an error in a value set by an override reads
+/// "--set contacts.stiffness=-1: contacts.stiffness: must be > 0, got -1".
+///
+/// Overrides are grafted onto the TOML tree before validation, in order (a later one wins):
+/// the value is read as a TOML value, or taken as a plain string when it is not one
+/// (time.precision=float64). A missing table is created (gravity.acceleration=[0,-1] enables
+/// gravity). A group is picked by particles[i].key or particles.i.key; particles.key means the only
+/// group. An element of an array can be set too: world.size[0]=500.
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
 
-/// The same from text; `source_name` is used in messages and `base_dir` for relative paths.
+/// The same from text; `source_name` is used in messages and `base_dir` for relative paths
+/// (group files are stored absolute and normalised; whether they exist is checked at spawn time).
 Scene parseScene(const std::string& toml_text, const std::string& source_name,
                  const std::vector<std::string>& overrides = {}, const std::string& base_dir = ".");
 
 /// The resolved scene (every default filled in) as TOML text. parseScene() of this text gives
-/// back an equal Scene, bit for bit in every number.
+/// back an equal Scene, bit for bit in every number (source, base_dir and locations aside).
+/// Sections come in DESIGN.md's order; disabled effects are absent; dt and max_speed are "auto"
+/// or their number; group files are absolute. Keys that only take a value > 0 and whose default
+/// means "automatic" (particles.spacing = 0, a file group's count = 0) are written as absent.
 std::string sceneToToml(const Scene& scene);
 
 const char* toString(SpawnKind kind);

@@ -1,1 +1,213 @@
-// placeholder: being written
+// H5MD readers: the resume data of our own trajectories, and the last frame of any H5MD file
+// (a `spawn = "file"` group, `render --from`).
+//
+// readLastFrame() accepts what H5MD 1.1 allows for a particle element, written by us or by another
+// program (LAMMPS, HALMD, h5py scripts):
+//   - time-dependent: a group with value [frames, N, 2] (or [frames, N] for radius, mass): the
+//     last frame is read;
+//   - time-independent: a dataset [N, 2] (or [N]).
+// Any stored numeric type is read through H5T_NATIVE_DOUBLE: HDF5 converts float32 and integers.
+// The particle group is /particles/all when present, else the first group under /particles in
+// name order.
+
+#include <cstdint>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "io/hdf5_handle.hpp"
+#include "particles/h5md.hpp"
+
+namespace particles {
+namespace {
+
+using detail::Dataset;
+using detail::Dataspace;
+using detail::Datatype;
+using detail::File;
+using detail::Hdf5Context;
+
+[[noreturn]] void noCheckpoint(const Hdf5Context& context) {
+    throw IoError("'" + context.path() + "' has no checkpoint: not written by `particles run`?");
+}
+
+Dataset openDataset(const Hdf5Context& context, hid_t file, const std::string& path) {
+    return Dataset(context.check(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset", path));
+}
+
+/// A dataset that must hold exactly `count` values (any count when `count` is negative).
+template <class T>
+std::vector<T> readVector(const Hdf5Context& context, hid_t file, const std::string& path,
+                          hid_t memory_type, long long count) {
+    const Dataset dataset = openDataset(context, file, path);
+    const auto dims = detail::dimensions(context, dataset.get(), path);
+    if (dims.size() != 1 || (count >= 0 && dims[0] != static_cast<hsize_t>(count))) {
+        context.invalid("'" + path + "' does not hold " +
+                        (count >= 0 ? std::to_string(count) + " values" : std::string("a list")));
+    }
+    return detail::readAll<T>(context, dataset.get(), memory_type, path);
+}
+
+template <class T>
+T readScalarDataset(const Hdf5Context& context, hid_t file, const std::string& path, hid_t memory_type) {
+    const Dataset dataset = openDataset(context, file, path);
+    const Dataspace space(context.check(H5Dget_space(dataset.get()), "get the dataspace of", path));
+    if (detail::elementCount(context, space.get(), path) != 1) context.invalid("'" + path + "' is not a scalar");
+    T value{};
+    context.checkStatus(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+                        "read", path);
+    return value;
+}
+
+std::string readStringDataset(const Hdf5Context& context, hid_t file, const std::string& path) {
+    const Dataset dataset = openDataset(context, file, path);
+    return detail::readString(context, dataset.get(), false, path);
+}
+
+/// The particle group: "all" if present, else the first group under /particles by name.
+std::string particleGroup(const Hdf5Context& context, hid_t file) {
+    if (detail::objectKind(file, "/particles") != H5I_GROUP)
+        context.invalid("no /particles group: not an H5MD trajectory");
+    if (detail::objectKind(file, "/particles/all") == H5I_GROUP) return "/particles/all";
+    H5G_info_t info{};
+    context.checkStatus(H5Gget_info_by_name(file, "/particles", &info, H5P_DEFAULT), "list", "/particles");
+    for (hsize_t i = 0; i < info.nlinks; ++i) {
+        const ssize_t length = H5Lget_name_by_idx(file, "/particles", H5_INDEX_NAME, H5_ITER_INC, i,
+                                                  nullptr, 0, H5P_DEFAULT);
+        if (length < 0) context.fail("list", "/particles");
+        std::string name(static_cast<std::size_t>(length) + 1, '\0');
+        if (H5Lget_name_by_idx(file, "/particles", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                               name.size(), H5P_DEFAULT) < 0) {
+            context.fail("list", "/particles");
+        }
+        name.resize(static_cast<std::size_t>(length));
+        const std::string path = "/particles/" + name;
+        if (detail::objectKind(file, path) == H5I_GROUP) return path;
+    }
+    context.invalid("no particle group under /particles");
+}
+
+/// A per-particle element's last value: `components` = 2 for [N, 2] vectors, 1 for [N] scalars.
+/// Returns an empty vector when the element is absent (and `required` is false).
+std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const std::string& element,
+                                  int components, bool required, hsize_t* particle_count) {
+    const H5I_type_t kind = detail::objectKind(file, element);
+    std::string path = element;
+    bool time_dependent = false;
+    if (kind == H5I_GROUP) {
+        path += "/value";
+        time_dependent = true;
+        if (detail::objectKind(file, path) != H5I_DATASET)
+            context.invalid("'" + element + "' has no 'value' dataset");
+    } else if (kind != H5I_DATASET) {
+        if (required) context.invalid("no '" + element + "'");
+        return {};
+    }
+
+    const Dataset dataset = openDataset(context, file, path);
+    {
+        const Datatype type(context.check(H5Dget_type(dataset.get()), "get the type of", path));
+        const H5T_class_t type_class = H5Tget_class(type.get());
+        if (type_class != H5T_FLOAT && type_class != H5T_INTEGER)
+            context.invalid("'" + path + "' is not numeric");
+    }
+    const auto dims = detail::dimensions(context, dataset.get(), path);
+    const std::size_t rank = (time_dependent ? 1 : 0) + (components == 1 ? 1 : 2);
+    if (dims.size() != rank) {
+        context.invalid("'" + path + "' has rank " + std::to_string(dims.size()) + ", expected " +
+                        std::to_string(rank) + (time_dependent ? " (frames, N" : " (N") +
+                        (components == 1 ? ")" : ", 2)"));
+    }
+    if (components != 1 && dims.back() != static_cast<hsize_t>(components)) {
+        context.invalid("'" + path + "': dimension " + std::to_string(dims.back()) +
+                        " not supported (particles is 2D)");
+    }
+    if (time_dependent && dims[0] == 0) context.invalid("'" + path + "' has no frames");
+
+    const hsize_t n = dims[time_dependent ? 1 : 0];
+    if (*particle_count == 0 && required) *particle_count = n;
+    if (n != *particle_count) {
+        context.invalid("'" + path + "' holds " + std::to_string(n) + " particles, the position " +
+                        std::to_string(*particle_count));
+    }
+
+    std::vector<double> values(static_cast<std::size_t>(n) * static_cast<std::size_t>(components));
+    if (values.empty()) return values;
+    if (!time_dependent) {
+        context.checkStatus(
+            H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+            "read", path);
+        return values;
+    }
+    const hsize_t start[3] = {dims[0] - 1, 0, 0};
+    const hsize_t count[3] = {1, n, static_cast<hsize_t>(components)};
+    const Dataspace file_space(context.check(H5Dget_space(dataset.get()), "get the dataspace of", path));
+    context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+                        "select the last frame of", path);
+    const Dataspace memory_space(
+        context.check(H5Screate_simple(static_cast<int>(rank), count, nullptr), "create a dataspace"));
+    context.checkStatus(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
+                                H5P_DEFAULT, values.data()),
+                        "read the last frame of", path);
+    return values;
+}
+
+} // namespace
+
+ResumeData readResumeData(const std::string& path) {
+    detail::ErrorPrintingOff quiet;
+    const Hdf5Context context(path);
+    const File file = detail::openFile(context, H5F_ACC_RDONLY);
+    const hid_t f = file.get();
+
+    static const char* const kArrays[] = {"x", "y", "dx", "dy", "ax", "ay", "radius", "inv_mass"};
+    for (const char* name : {"scene", "backend", "threads", "dt", "box"}) {
+        if (detail::objectKind(f, std::string("/parameters/") + name) != H5I_DATASET) noCheckpoint(context);
+    }
+    for (const char* name : {"step", "time", "dt", "precision_bits"}) {
+        if (!detail::attributeExists(f, "/checkpoint", name)) noCheckpoint(context);
+    }
+    if (detail::objectKind(f, "/checkpoint/id") != H5I_DATASET) noCheckpoint(context);
+    for (const char* name : kArrays) {
+        if (detail::objectKind(f, std::string("/checkpoint/") + name) != H5I_DATASET) noCheckpoint(context);
+    }
+
+    ResumeData data;
+    RunParameters& p = data.parameters;
+    p.scene_toml = readStringDataset(context, f, "/parameters/scene");
+    p.backend = readStringDataset(context, f, "/parameters/backend");
+    p.threads = readScalarDataset<int>(context, f, "/parameters/threads", H5T_NATIVE_INT);
+    p.dt = readScalarDataset<double>(context, f, "/parameters/dt", H5T_NATIVE_DOUBLE);
+    const auto box = readVector<double>(context, f, "/parameters/box", H5T_NATIVE_DOUBLE, 2);
+    p.box = {box[0], box[1]};
+
+    Checkpoint& c = data.checkpoint;
+    c.step = detail::readAttribute<std::int64_t>(context, f, "/checkpoint", "step", H5T_NATIVE_INT64);
+    c.time = detail::readAttribute<double>(context, f, "/checkpoint", "time", H5T_NATIVE_DOUBLE);
+    c.dt = detail::readAttribute<double>(context, f, "/checkpoint", "dt", H5T_NATIVE_DOUBLE);
+    c.precision_bits = detail::readAttribute<int>(context, f, "/checkpoint", "precision_bits", H5T_NATIVE_INT);
+    c.id = readVector<std::int64_t>(context, f, "/checkpoint/id", H5T_NATIVE_INT64, -1);
+    const auto n = static_cast<long long>(c.id.size());
+    std::vector<double>* arrays[] = {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass};
+    for (std::size_t a = 0; a < std::size(arrays); ++a)
+        *arrays[a] = readVector<double>(context, f, std::string("/checkpoint/") + kArrays[a], H5T_NATIVE_DOUBLE, n);
+    return data;
+}
+
+LoadedFrame readLastFrame(const std::string& path) {
+    detail::ErrorPrintingOff quiet;
+    const Hdf5Context context(path);
+    const File file = detail::openFile(context, H5F_ACC_RDONLY);
+    const hid_t f = file.get();
+    const std::string group = particleGroup(context, f);
+
+    LoadedFrame frame;
+    hsize_t n = 0;
+    frame.position = readLastValue(context, f, group + "/position", 2, true, &n);
+    frame.velocity = readLastValue(context, f, group + "/velocity", 2, false, &n);
+    frame.radius = readLastValue(context, f, group + "/radius", 1, false, &n);
+    frame.mass = readLastValue(context, f, group + "/mass", 1, false, &n);
+    return frame;
+}
+
+} // namespace particles

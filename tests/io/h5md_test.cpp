@@ -1,0 +1,703 @@
+// particles::h5md: the H5MD 1.1 layout checked with the raw HDF5 C API, checkpoint round trips,
+// resume truncation, the last-frame reader on our files and on another writer's, and errors.
+#include <hdf5.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "io/hdf5_handle.hpp"
+#include "particles/errors.hpp"
+#include "particles/h5md.hpp"
+#include "particles/version.hpp"
+
+namespace particles {
+namespace {
+
+namespace fs = std::filesystem;
+using detail::Attribute;
+using detail::Dataset;
+using detail::Dataspace;
+using detail::Datatype;
+using detail::File;
+using detail::Group;
+using detail::PropertyList;
+
+// --- fixtures and sample data ------------------------------------------------------------------
+
+class H5mdTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        m_dir = fs::temp_directory_path() /
+                ("particles_h5md_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+        fs::remove_all(m_dir);
+        fs::create_directories(m_dir);
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    }
+    void TearDown() override {
+        // Every identifier the library opened is closed again, on success and on every error.
+        EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0);
+        std::error_code ignored;
+        fs::remove_all(m_dir, ignored);
+    }
+    std::string file(const std::string& name) const { return (m_dir / name).string(); }
+
+    fs::path m_dir;
+};
+
+RunParameters sampleParameters() {
+    RunParameters p;
+    p.scene_toml = "[world]\nsize = [100.0, 50.0]\n\n[time]\ndt = 1e-4\n# é ü\n";
+    p.backend = "openmp";
+    p.threads = 4;
+    p.dt = 1e-4;
+    p.box = {100.0, 50.0};
+    return p;
+}
+
+ParticleConstants sampleConstants(std::size_t n) {
+    ParticleConstants c;
+    for (std::size_t i = 0; i < n; ++i) {
+        c.radius.push_back(1.0 + 0.25 * static_cast<double>(i));
+        c.mass.push_back(3.0 + 0.5 * static_cast<double>(i));
+    }
+    return c;
+}
+
+/// Frame `k` of N particles: every value distinct, so a misplaced row shows.
+Snapshot sampleSnapshot(std::size_t n, std::int64_t step, int k) {
+    Snapshot s;
+    s.step = step;
+    s.time = 1e-4 * static_cast<double>(step);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double base = 1000.0 * k + 10.0 * static_cast<double>(i);
+        s.position.push_back(base + 1.0);
+        s.position.push_back(base + 2.0);
+        s.velocity.push_back(-base - 3.0);
+        s.velocity.push_back(-base - 4.0);
+    }
+    s.observables.kinetic_energy = 1.5 + k;
+    s.observables.potential_energy = 2.5 + k;
+    s.observables.total_energy = 4.0 + 2 * k;
+    s.observables.max_overlap = 0.01 * (k + 1);
+    s.observables.contact_count = 7 + k;
+    return s;
+}
+
+/// A checkpoint in a scrambled memory order, with values that only survive a bitwise round trip.
+Checkpoint sampleCheckpoint(std::size_t n, std::int64_t step) {
+    Checkpoint c;
+    c.step = step;
+    c.time = 0.1 * static_cast<double>(step) / 3.0;
+    c.dt = 1.0 / 3.0 * 1e-4;
+    c.precision_bits = 32;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double v = static_cast<double>(i) + static_cast<double>(step);
+        c.id.push_back(static_cast<std::int64_t>((i * 3 + 1) % n));
+        c.x.push_back(std::nextafter(v / 7.0, 1e9));
+        c.y.push_back(static_cast<double>(static_cast<float>(v / 11.0)));
+        c.dx.push_back(i == 0 ? -0.0 : 1e-300 * v);
+        c.dy.push_back(std::numeric_limits<double>::denorm_min() * (i + 1));
+        c.ax.push_back(-981.0 + v);
+        c.ay.push_back(1e300 / (v + 1.0));
+        c.radius.push_back(0.5 + 0.1 * v);
+        c.inv_mass.push_back(1.0 / (1.0 + v));
+    }
+    return c;
+}
+
+bool bitwiseEqual(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+bool bitwiseEqual(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
+
+/// The standard file: N = 5, frames at steps 0, 100, 200, a checkpoint at 200.
+void writeStandardFile(const std::string& path, std::size_t n = 5) {
+    auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+    for (int k = 0; k < 3; ++k) writer->writeFrame(sampleSnapshot(n, 100 * k, k));
+    writer->writeCheckpoint(sampleCheckpoint(n, 200));
+    writer->close();
+}
+
+// --- raw HDF5 reading (independent of the library's readers) -----------------------------------
+
+File openRaw(const std::string& path) {
+    File f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+    EXPECT_TRUE(f.valid()) << path;
+    return f;
+}
+
+bool exists(hid_t f, const std::string& path) { return detail::pathExists(f, path); }
+
+std::vector<hsize_t> shapeOf(hid_t f, const std::string& path, std::vector<hsize_t>* max_dims = nullptr) {
+    Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
+    EXPECT_TRUE(d.valid()) << path;
+    if (!d.valid()) return {};
+    Dataspace s(H5Dget_space(d.get()));
+    const int rank = H5Sget_simple_extent_ndims(s.get());
+    std::vector<hsize_t> dims(rank), max(rank);
+    H5Sget_simple_extent_dims(s.get(), dims.data(), max.data());
+    if (max_dims != nullptr) *max_dims = max;
+    return dims;
+}
+
+template <class T>
+std::vector<T> readRaw(hid_t f, const std::string& path, hid_t memory_type) {
+    Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
+    EXPECT_TRUE(d.valid()) << path;
+    if (!d.valid()) return {};
+    Dataspace s(H5Dget_space(d.get()));
+    std::vector<T> values(H5Sget_simple_extent_npoints(s.get()));
+    EXPECT_GE(H5Dread(d.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0) << path;
+    return values;
+}
+
+/// The stored type of a dataset: class and size in bytes.
+std::pair<H5T_class_t, std::size_t> typeOf(hid_t f, const std::string& path) {
+    Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
+    Datatype t(H5Dget_type(d.get()));
+    return {H5Tget_class(t.get()), H5Tget_size(t.get())};
+}
+
+std::string readRawString(hid_t f, const std::string& object, const char* attribute = nullptr) {
+    const detail::Hdf5Context context("test");
+    if (attribute != nullptr) {
+        Attribute a(H5Aopen_by_name(f, object.c_str(), attribute, H5P_DEFAULT, H5P_DEFAULT));
+        EXPECT_TRUE(a.valid()) << object << "@" << attribute;
+        return a.valid() ? detail::readString(context, a.get(), true, object) : "";
+    }
+    Dataset d(H5Dopen2(f, object.c_str(), H5P_DEFAULT));
+    EXPECT_TRUE(d.valid()) << object;
+    return d.valid() ? detail::readString(context, d.get(), false, object) : "";
+}
+
+template <class T>
+std::vector<T> readRawAttribute(hid_t f, const std::string& object, const char* name, hid_t memory_type) {
+    Attribute a(H5Aopen_by_name(f, object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT));
+    EXPECT_TRUE(a.valid()) << object << "@" << name;
+    if (!a.valid()) return {};
+    Dataspace s(H5Aget_space(a.get()));
+    std::vector<T> values(H5Sget_simple_extent_npoints(s.get()));
+    EXPECT_GE(H5Aread(a.get(), memory_type, values.data()), 0);
+    return values;
+}
+
+std::vector<hsize_t> chunkOf(hid_t f, const std::string& path) {
+    Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
+    PropertyList p(H5Dget_create_plist(d.get()));
+    if (H5Pget_layout(p.get()) != H5D_CHUNKED) return {};
+    std::vector<hsize_t> chunk(3, 0);
+    const int rank = H5Pget_chunk(p.get(), 3, chunk.data());
+    chunk.resize(rank < 0 ? 0 : rank);
+    return chunk;
+}
+
+const char* const kObservables[] = {"kinetic_energy", "potential_energy", "total_energy", "max_overlap",
+                                    "contact_count"};
+
+// --- layout ------------------------------------------------------------------------------------
+
+TEST_F(H5mdTest, WritesTheH5mdLayout) {
+    const std::size_t n = 5;
+    const std::string path = file("layout.h5");
+    writeStandardFile(path, n);
+
+    File f = openRaw(path);
+    const hid_t id = f.get();
+
+    for (const char* group : {"/h5md", "/h5md/author", "/h5md/creator", "/particles", "/particles/all",
+                              "/particles/all/box", "/particles/all/position", "/particles/all/velocity",
+                              "/observables", "/parameters", "/checkpoint"}) {
+        EXPECT_TRUE(exists(id, group)) << group;
+        EXPECT_EQ(detail::objectKind(id, group), H5I_GROUP) << group;
+    }
+
+    // /h5md
+    EXPECT_EQ(readRawAttribute<std::int32_t>(id, "/h5md", "version", H5T_NATIVE_INT32),
+              (std::vector<std::int32_t>{1, 1}));
+    EXPECT_FALSE(readRawString(id, "/h5md/author", "name").empty());
+    EXPECT_EQ(readRawString(id, "/h5md/creator", "name"), "particles");
+    EXPECT_EQ(readRawString(id, "/h5md/creator", "version"), kVersion);
+
+    // box
+    EXPECT_EQ(readRawAttribute<std::int32_t>(id, "/particles/all/box", "dimension", H5T_NATIVE_INT32),
+              (std::vector<std::int32_t>{2}));
+    {
+        Attribute a(H5Aopen_by_name(id, "/particles/all/box", "boundary", H5P_DEFAULT, H5P_DEFAULT));
+        ASSERT_TRUE(a.valid());
+        Datatype t(H5Aget_type(a.get()));
+        ASSERT_EQ(H5Tget_class(t.get()), H5T_STRING);
+        ASSERT_EQ(H5Tis_variable_str(t.get()), 0);
+        const std::size_t size = H5Tget_size(t.get());
+        Dataspace s(H5Aget_space(a.get()));
+        ASSERT_EQ(H5Sget_simple_extent_npoints(s.get()), 2);
+        std::string buffer(2 * size, '\0');
+        ASSERT_GE(H5Aread(a.get(), t.get(), buffer.data()), 0);
+        EXPECT_EQ(std::string(buffer.c_str() + 0, strnlen(buffer.c_str(), size)), "none");
+        EXPECT_EQ(std::string(buffer.c_str() + size, strnlen(buffer.c_str() + size, size)), "none");
+    }
+    EXPECT_EQ(readRaw<double>(id, "/particles/all/box/edges", H5T_NATIVE_DOUBLE),
+              (std::vector<double>{100.0, 50.0}));
+
+    // per-particle constants
+    EXPECT_EQ(shapeOf(id, "/particles/all/id"), (std::vector<hsize_t>{n}));
+    EXPECT_EQ(typeOf(id, "/particles/all/id"), std::make_pair(H5T_INTEGER, std::size_t{8}));
+    EXPECT_EQ(readRaw<std::int64_t>(id, "/particles/all/id", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+    const ParticleConstants constants = sampleConstants(n);
+    EXPECT_EQ(readRaw<double>(id, "/particles/all/radius", H5T_NATIVE_DOUBLE), constants.radius);
+    EXPECT_EQ(readRaw<double>(id, "/particles/all/mass", H5T_NATIVE_DOUBLE), constants.mass);
+
+    // position and velocity
+    for (const std::string element : {"position", "velocity"}) {
+        const std::string base = "/particles/all/" + element;
+        std::vector<hsize_t> max;
+        EXPECT_EQ(shapeOf(id, base + "/value", &max), (std::vector<hsize_t>{3, n, 2}));
+        EXPECT_EQ(max, (std::vector<hsize_t>{H5S_UNLIMITED, n, 2}));
+        EXPECT_EQ(chunkOf(id, base + "/value"), (std::vector<hsize_t>{1, n, 2}));
+        EXPECT_EQ(typeOf(id, base + "/value"), std::make_pair(H5T_FLOAT, std::size_t{8}));
+        EXPECT_EQ(shapeOf(id, base + "/step", &max), (std::vector<hsize_t>{3}));
+        EXPECT_EQ(max, (std::vector<hsize_t>{H5S_UNLIMITED}));
+        EXPECT_EQ(typeOf(id, base + "/step"), std::make_pair(H5T_INTEGER, std::size_t{8}));
+        EXPECT_EQ(readRaw<std::int64_t>(id, base + "/step", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{0, 100, 200}));
+        EXPECT_EQ(readRaw<double>(id, base + "/time", H5T_NATIVE_DOUBLE),
+                  (std::vector<double>{0.0, 1e-4 * 100, 1e-4 * 200}));
+        std::vector<double> expected;
+        for (int k = 0; k < 3; ++k) {
+            const Snapshot s = sampleSnapshot(n, 100 * k, k);
+            const auto& part = element == "position" ? s.position : s.velocity;
+            expected.insert(expected.end(), part.begin(), part.end());
+        }
+        EXPECT_EQ(readRaw<double>(id, base + "/value", H5T_NATIVE_DOUBLE), expected) << element;
+    }
+
+    // observables
+    for (const std::string name : kObservables) {
+        const std::string base = "/observables/" + name;
+        std::vector<hsize_t> max;
+        EXPECT_EQ(shapeOf(id, base + "/value", &max), (std::vector<hsize_t>{3})) << name;
+        EXPECT_EQ(max, (std::vector<hsize_t>{H5S_UNLIMITED}));
+        EXPECT_EQ(readRaw<std::int64_t>(id, base + "/step", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{0, 100, 200}));
+        EXPECT_EQ(readRaw<double>(id, base + "/time", H5T_NATIVE_DOUBLE).size(), 3u);
+    }
+    EXPECT_EQ(typeOf(id, "/observables/contact_count/value"), std::make_pair(H5T_INTEGER, std::size_t{8}));
+    EXPECT_EQ(readRaw<std::int64_t>(id, "/observables/contact_count/value", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{7, 8, 9}));
+    EXPECT_EQ(typeOf(id, "/observables/kinetic_energy/value"), std::make_pair(H5T_FLOAT, std::size_t{8}));
+    EXPECT_EQ(readRaw<double>(id, "/observables/kinetic_energy/value", H5T_NATIVE_DOUBLE),
+              (std::vector<double>{1.5, 2.5, 3.5}));
+    EXPECT_EQ(readRaw<double>(id, "/observables/total_energy/value", H5T_NATIVE_DOUBLE),
+              (std::vector<double>{4.0, 6.0, 8.0}));
+
+    // parameters
+    const RunParameters p = sampleParameters();
+    EXPECT_EQ(readRawString(id, "/parameters/scene"), p.scene_toml);
+    EXPECT_EQ(readRawString(id, "/parameters/program_version"), kVersion);
+    EXPECT_EQ(readRawString(id, "/parameters/backend"), "openmp");
+    EXPECT_EQ(readRaw<std::int32_t>(id, "/parameters/threads", H5T_NATIVE_INT32), (std::vector<std::int32_t>{4}));
+    EXPECT_EQ(readRaw<double>(id, "/parameters/dt", H5T_NATIVE_DOUBLE), (std::vector<double>{1e-4}));
+    EXPECT_EQ(readRaw<double>(id, "/parameters/box", H5T_NATIVE_DOUBLE), (std::vector<double>{100.0, 50.0}));
+
+    // checkpoint
+    const Checkpoint c = sampleCheckpoint(n, 200);
+    EXPECT_EQ(readRawAttribute<std::int64_t>(id, "/checkpoint", "step", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{200}));
+    EXPECT_EQ(readRawAttribute<double>(id, "/checkpoint", "time", H5T_NATIVE_DOUBLE), (std::vector<double>{c.time}));
+    EXPECT_EQ(readRawAttribute<double>(id, "/checkpoint", "dt", H5T_NATIVE_DOUBLE), (std::vector<double>{c.dt}));
+    EXPECT_EQ(readRawAttribute<std::int32_t>(id, "/checkpoint", "precision_bits", H5T_NATIVE_INT32),
+              (std::vector<std::int32_t>{32}));
+    EXPECT_EQ(readRaw<std::int64_t>(id, "/checkpoint/id", H5T_NATIVE_INT64), c.id);
+    EXPECT_TRUE(bitwiseEqual(readRaw<double>(id, "/checkpoint/x", H5T_NATIVE_DOUBLE), c.x));
+    for (const char* name : {"x", "y", "dx", "dy", "ax", "ay", "radius", "inv_mass"}) {
+        EXPECT_EQ(shapeOf(id, std::string("/checkpoint/") + name), (std::vector<hsize_t>{n})) << name;
+        EXPECT_EQ(typeOf(id, std::string("/checkpoint/") + name), std::make_pair(H5T_FLOAT, std::size_t{8}));
+    }
+}
+
+TEST_F(H5mdTest, LargeParticleCountsUseBoundedChunks) {
+    const std::size_t n = 70000;
+    const std::string path = file("large.h5");
+    {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+        writer->writeFrame(sampleSnapshot(n, 0, 0));
+        writer->close();
+    }
+    File f = openRaw(path);
+    EXPECT_EQ(chunkOf(f.get(), "/particles/all/position/value"), (std::vector<hsize_t>{1, 65536, 2}));
+    EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 0, 0).position);
+}
+
+TEST_F(H5mdTest, ZeroFramesAndEmptySceneText) {
+    const std::string path = file("empty.h5");
+    RunParameters parameters = sampleParameters();
+    parameters.scene_toml.clear();
+    H5mdWriter::create(path, parameters, sampleConstants(3))->close();
+    File f = openRaw(path);
+    EXPECT_EQ(shapeOf(f.get(), "/particles/all/position/value"), (std::vector<hsize_t>{0, 3, 2}));
+    EXPECT_EQ(readRawString(f.get(), "/parameters/scene"), "");
+    EXPECT_THROW(readLastFrame(path), IoError); // no frames yet
+}
+
+TEST_F(H5mdTest, NoParticles) {
+    const std::string path = file("none.h5");
+    {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(0));
+        writer->writeFrame(sampleSnapshot(0, 0, 0));
+        writer->writeCheckpoint(sampleCheckpoint(0, 0));
+        writer->close();
+    }
+    File f = openRaw(path);
+    EXPECT_EQ(shapeOf(f.get(), "/particles/all/position/value"), (std::vector<hsize_t>{1, 0, 2}));
+    f.reset();
+    EXPECT_TRUE(readLastFrame(path).position.empty());
+    EXPECT_TRUE(readResumeData(path).checkpoint.x.empty());
+}
+
+// --- checkpoints and resume --------------------------------------------------------------------
+
+TEST_F(H5mdTest, ResumeDataIsTheCheckpointBitForBit) {
+    const std::size_t n = 6;
+    const std::string path = file("resume.h5");
+    RunParameters parameters = sampleParameters();
+    // Longer than the 64 KiB an attribute can hold.
+    for (int i = 0; i < 3000; ++i) parameters.scene_toml += "# padding line " + std::to_string(i) + " ✓\n";
+    const Checkpoint expected = sampleCheckpoint(n, 300);
+    {
+        auto writer = H5mdWriter::create(path, parameters, sampleConstants(n));
+        writer->writeFrame(sampleSnapshot(n, 0, 0));
+        writer->writeCheckpoint(sampleCheckpoint(n, 0));
+        writer->writeFrame(sampleSnapshot(n, 300, 1));
+        writer->writeCheckpoint(expected); // replaces the first
+        writer->close();
+    }
+    const ResumeData data = readResumeData(path);
+    EXPECT_EQ(data.parameters.scene_toml, parameters.scene_toml);
+    EXPECT_EQ(data.parameters.backend, parameters.backend);
+    EXPECT_EQ(data.parameters.threads, parameters.threads);
+    EXPECT_TRUE(bitwiseEqual(data.parameters.dt, parameters.dt));
+    EXPECT_EQ(data.parameters.box, parameters.box);
+
+    const Checkpoint& c = data.checkpoint;
+    EXPECT_EQ(c.step, expected.step);
+    EXPECT_TRUE(bitwiseEqual(c.time, expected.time));
+    EXPECT_TRUE(bitwiseEqual(c.dt, expected.dt));
+    EXPECT_EQ(c.precision_bits, expected.precision_bits);
+    EXPECT_EQ(c.id, expected.id);
+    EXPECT_TRUE(bitwiseEqual(c.x, expected.x));
+    EXPECT_TRUE(bitwiseEqual(c.y, expected.y));
+    EXPECT_TRUE(bitwiseEqual(c.dx, expected.dx));
+    EXPECT_TRUE(std::signbit(c.dx[0]));
+    EXPECT_TRUE(bitwiseEqual(c.dy, expected.dy));
+    EXPECT_TRUE(bitwiseEqual(c.ax, expected.ax));
+    EXPECT_TRUE(bitwiseEqual(c.ay, expected.ay));
+    EXPECT_TRUE(bitwiseEqual(c.radius, expected.radius));
+    EXPECT_TRUE(bitwiseEqual(c.inv_mass, expected.inv_mass));
+}
+
+TEST_F(H5mdTest, OpenForResumeDropsFramesAfterTheCheckpointAndAppends) {
+    const std::size_t n = 4;
+    const std::string path = file("truncate.h5");
+    {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+        writer->writeFrame(sampleSnapshot(n, 0, 0));
+        writer->writeFrame(sampleSnapshot(n, 100, 1));
+        writer->writeCheckpoint(sampleCheckpoint(n, 100));
+        writer->writeFrame(sampleSnapshot(n, 200, 2)); // killed before its checkpoint
+        EXPECT_EQ(writer->frameCount(), 3);
+        writer->close();
+    }
+    {
+        auto writer = H5mdWriter::openForResume(path);
+        EXPECT_EQ(writer->frameCount(), 2);
+        writer->writeFrame(sampleSnapshot(n, 200, 12));
+        writer->writeCheckpoint(sampleCheckpoint(n, 200));
+        writer->writeFrame(sampleSnapshot(n, 300, 13));
+        writer->writeCheckpoint(sampleCheckpoint(n, 300));
+        EXPECT_EQ(writer->frameCount(), 4);
+        writer->close();
+    }
+    File f = openRaw(path);
+    const std::vector<std::int64_t> steps{0, 100, 200, 300};
+    for (const std::string series : {"/particles/all/position", "/particles/all/velocity", "/observables/kinetic_energy",
+                                     "/observables/potential_energy", "/observables/total_energy",
+                                     "/observables/max_overlap", "/observables/contact_count"}) {
+        EXPECT_EQ(readRaw<std::int64_t>(f.get(), series + "/step", H5T_NATIVE_INT64), steps) << series;
+        EXPECT_EQ(readRaw<double>(f.get(), series + "/time", H5T_NATIVE_DOUBLE).size(), 4u) << series;
+        EXPECT_EQ(shapeOf(f.get(), series + "/value").at(0), 4u) << series;
+    }
+    std::vector<double> expected;
+    for (const auto& [step, k] : std::vector<std::pair<int, int>>{{0, 0}, {100, 1}, {200, 12}, {300, 13}}) {
+        const auto s = sampleSnapshot(n, step, k);
+        expected.insert(expected.end(), s.position.begin(), s.position.end());
+    }
+    EXPECT_EQ(readRaw<double>(f.get(), "/particles/all/position/value", H5T_NATIVE_DOUBLE), expected);
+    EXPECT_EQ(readRaw<std::int64_t>(f.get(), "/observables/contact_count/value", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{7, 8, 19, 20}));
+    f.reset();
+    EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 300, 13).position);
+    EXPECT_EQ(readResumeData(path).checkpoint.step, 300);
+}
+
+TEST_F(H5mdTest, OpenForResumeCutsSeriesOfUnequalLength) {
+    // A run killed in the middle of a frame: position got frame 2, the observables did not.
+    const std::size_t n = 3;
+    const std::string path = file("ragged.h5");
+    {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+        writer->writeFrame(sampleSnapshot(n, 0, 0));
+        writer->writeFrame(sampleSnapshot(n, 100, 1));
+        writer->writeCheckpoint(sampleCheckpoint(n, 100));
+        writer->writeFrame(sampleSnapshot(n, 200, 2));
+        writer->close();
+    }
+    {
+        File f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+        ASSERT_TRUE(f.valid());
+        for (const char* name : {"step", "time", "value"}) {
+            Dataset d(H5Dopen2(f.get(), (std::string("/observables/max_overlap/") + name).c_str(), H5P_DEFAULT));
+            const hsize_t one = 1;
+            ASSERT_GE(H5Dset_extent(d.get(), &one), 0);
+        }
+    }
+    auto writer = H5mdWriter::openForResume(path);
+    EXPECT_EQ(writer->frameCount(), 1);
+    writer->writeFrame(sampleSnapshot(n, 100, 5));
+    writer->close();
+    File f = openRaw(path);
+    EXPECT_EQ(readRaw<std::int64_t>(f.get(), "/particles/all/velocity/step", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{0, 100}));
+    EXPECT_EQ(readRaw<std::int64_t>(f.get(), "/observables/max_overlap/step", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{0, 100}));
+}
+
+TEST_F(H5mdTest, AFileLeftWithoutClosingIsReadableUpToItsLastFrame) {
+    // A child process writes two frames and a checkpoint, then dies without closing the file.
+    const std::size_t n = 5;
+    const std::string path = file("killed.h5");
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        try {
+            auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+            writer->writeFrame(sampleSnapshot(n, 0, 0));
+            writer->writeFrame(sampleSnapshot(n, 100, 1));
+            writer->writeCheckpoint(sampleCheckpoint(n, 100));
+            writer.release(); // never closed
+        } catch (...) {
+            std::_Exit(2);
+        }
+        std::_Exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    ASSERT_EQ(WEXITSTATUS(status), 0);
+
+    EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 100, 1).position);
+    EXPECT_EQ(readResumeData(path).checkpoint.step, 100);
+    auto writer = H5mdWriter::openForResume(path);
+    EXPECT_EQ(writer->frameCount(), 2);
+    writer->writeFrame(sampleSnapshot(n, 200, 2));
+    writer->close();
+    EXPECT_EQ(readLastFrame(path).velocity, sampleSnapshot(n, 200, 2).velocity);
+}
+
+// --- readLastFrame -----------------------------------------------------------------------------
+
+TEST_F(H5mdTest, ReadLastFrameOfOurFile) {
+    const std::size_t n = 5;
+    const std::string path = file("ours.h5");
+    writeStandardFile(path, n);
+    const LoadedFrame frame = readLastFrame(path);
+    const Snapshot last = sampleSnapshot(n, 200, 2);
+    EXPECT_EQ(frame.position, last.position);
+    EXPECT_EQ(frame.velocity, last.velocity);
+    EXPECT_EQ(frame.radius, sampleConstants(n).radius);
+    EXPECT_EQ(frame.mass, sampleConstants(n).mass);
+}
+
+/// Another writer's file: /particles/<group>/position/value float32 [frames, N, dim], a
+/// time-dependent float32 mass, no velocity and no radius.
+void writeForeignFile(const std::string& path, const char* group, std::size_t n, std::size_t dim,
+                      bool with_mass) {
+    File f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_TRUE(f.valid());
+    const std::string base = std::string("/particles/") + group;
+    Group(H5Gcreate2(f.get(), "/particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    {
+        // A dataset that sorts before the group must not be taken for the particle group.
+        const hsize_t one = 1;
+        Dataspace s(H5Screate_simple(1, &one, nullptr));
+        Dataset(H5Dcreate2(f.get(), "/particles/aaa", H5T_IEEE_F32LE, s.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    }
+    Group(H5Gcreate2(f.get(), base.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    Group(H5Gcreate2(f.get(), (base + "/position").c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    std::vector<float> values;
+    for (int frame = 0; frame < 2; ++frame)
+        for (std::size_t i = 0; i < n * dim; ++i) values.push_back(0.5f * static_cast<float>(i) + 100.0f * frame);
+    const hsize_t dims[3] = {2, n, dim};
+    Dataspace space(H5Screate_simple(3, dims, nullptr));
+    Dataset value(H5Dcreate2(f.get(), (base + "/position/value").c_str(), H5T_IEEE_F32LE, space.get(),
+                             H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_TRUE(value.valid());
+    ASSERT_GE(H5Dwrite(value.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+    const std::int32_t steps[2] = {0, 10};
+    const hsize_t two = 2;
+    Dataspace step_space(H5Screate_simple(1, &two, nullptr));
+    Dataset step(H5Dcreate2(f.get(), (base + "/position/step").c_str(), H5T_STD_I32LE, step_space.get(),
+                            H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_GE(H5Dwrite(step.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps), 0);
+    if (with_mass) {
+        Group(H5Gcreate2(f.get(), (base + "/mass").c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+        std::vector<float> masses;
+        for (int frame = 0; frame < 2; ++frame)
+            for (std::size_t i = 0; i < n; ++i) masses.push_back(1.0f + static_cast<float>(i) + 10.0f * frame);
+        const hsize_t mass_dims[2] = {2, n};
+        Dataspace mass_space(H5Screate_simple(2, mass_dims, nullptr));
+        Dataset mass(H5Dcreate2(f.get(), (base + "/mass/value").c_str(), H5T_IEEE_F32LE, mass_space.get(),
+                                H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+        ASSERT_GE(H5Dwrite(mass.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, masses.data()), 0);
+    }
+}
+
+TEST_F(H5mdTest, ReadLastFrameOfAnotherWritersFile) {
+    const std::size_t n = 4;
+    const std::string path = file("foreign.h5");
+    writeForeignFile(path, "atoms", n, 2, true);
+    const LoadedFrame frame = readLastFrame(path);
+    std::vector<double> expected;
+    for (std::size_t i = 0; i < 2 * n; ++i) expected.push_back(0.5 * static_cast<double>(i) + 100.0);
+    EXPECT_EQ(frame.position, expected);
+    EXPECT_TRUE(frame.velocity.empty());
+    EXPECT_TRUE(frame.radius.empty());
+    EXPECT_EQ(frame.mass, (std::vector<double>{11.0, 12.0, 13.0, 14.0}));
+    EXPECT_THROW(readResumeData(path), IoError);
+}
+
+TEST_F(H5mdTest, ReadLastFrameRejectsThreeDimensions) {
+    const std::string path = file("three_d.h5");
+    writeForeignFile(path, "atoms", 3, 3, false);
+    try {
+        readLastFrame(path);
+        FAIL() << "expected IoError";
+    } catch (const IoError& error) {
+        EXPECT_NE(std::string(error.what()).find("dimension 3 not supported"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
+    }
+}
+
+// --- errors ------------------------------------------------------------------------------------
+
+void expectIoError(const std::function<void()>& call, const std::string& path, const std::string& text) {
+    try {
+        call();
+        ADD_FAILURE() << "expected IoError mentioning '" << text << "'";
+    } catch (const IoError& error) {
+        const std::string message = error.what();
+        EXPECT_NE(message.find(path), std::string::npos) << message;
+        EXPECT_NE(message.find(text), std::string::npos) << message;
+    }
+}
+
+TEST_F(H5mdTest, MissingFileIsAnIoError) {
+    const std::string path = file("does_not_exist.h5");
+    expectIoError([&] { readLastFrame(path); }, path, "no such file");
+    expectIoError([&] { readResumeData(path); }, path, "no such file");
+    expectIoError([&] { H5mdWriter::openForResume(path); }, path, "no such file");
+}
+
+TEST_F(H5mdTest, NonHdf5FileIsAnIoError) {
+    const std::string path = file("garbage.h5");
+    std::ofstream(path) << "this is not an HDF5 file\n";
+    expectIoError([&] { readLastFrame(path); }, path, "not an HDF5 file");
+    expectIoError([&] { readResumeData(path); }, path, "not an HDF5 file");
+    expectIoError([&] { H5mdWriter::openForResume(path); }, path, "not an HDF5 file");
+}
+
+TEST_F(H5mdTest, FileWithoutCheckpointIsAnIoError) {
+    const std::string path = file("no_checkpoint.h5");
+    {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(2));
+        writer->writeFrame(sampleSnapshot(2, 0, 0));
+        writer->close();
+    }
+    expectIoError([&] { readResumeData(path); }, path, "has no checkpoint");
+    expectIoError([&] { H5mdWriter::openForResume(path); }, path, "has no checkpoint");
+    const std::string foreign = file("foreign.h5");
+    writeForeignFile(foreign, "atoms", 2, 2, false);
+    expectIoError([&] { readResumeData(foreign); }, foreign, "has no checkpoint");
+}
+
+TEST_F(H5mdTest, CreateInAMissingFolderIsAnIoError) {
+    const std::string path = file("no/such/folder/out.h5");
+    expectIoError([&] { H5mdWriter::create(path, sampleParameters(), sampleConstants(2)); }, path, "cannot create");
+}
+
+TEST_F(H5mdTest, MisuseIsAnIoError) {
+    const std::string path = file("misuse.h5");
+    auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(3));
+    expectIoError([&] { writer->writeFrame(sampleSnapshot(2, 0, 0)); }, path, "position and velocity");
+    expectIoError([&] { writer->writeCheckpoint(sampleCheckpoint(4, 0)); }, path, "checkpoint");
+    Checkpoint ragged = sampleCheckpoint(3, 0);
+    ragged.ay.pop_back();
+    expectIoError([&] { writer->writeCheckpoint(ragged); }, path, "'ay'");
+    EXPECT_EQ(writer->frameCount(), 0);
+    writer->close();
+    writer->close(); // closing twice is harmless
+    expectIoError([&] { writer->writeFrame(sampleSnapshot(3, 0, 0)); }, path, "closed");
+    ParticleConstants mismatched = sampleConstants(3);
+    mismatched.mass.pop_back();
+    expectIoError([&] { H5mdWriter::create(file("m.h5"), sampleParameters(), mismatched); }, file("m.h5"), "masses");
+}
+
+TEST_F(H5mdTest, ErrorsDoNotPrintHdf5Stacks) {
+    // The library silences HDF5's printing itself, and restores the caller's setting.
+    H5E_auto2_t function = nullptr;
+    void* data = nullptr;
+    H5Eset_auto2(H5E_DEFAULT, reinterpret_cast<H5E_auto2_t>(H5Eprint2), stderr);
+    ::testing::internal::CaptureStderr();
+    const std::string path = file("no/such/folder/out.h5");
+    EXPECT_THROW(H5mdWriter::create(path, sampleParameters(), sampleConstants(2)), IoError);
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+    H5Eget_auto2(H5E_DEFAULT, &function, &data);
+    EXPECT_EQ(function, reinterpret_cast<H5E_auto2_t>(H5Eprint2));
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+// --- external tools ----------------------------------------------------------------------------
+
+TEST_F(H5mdTest, H5dumpReadsTheFile) {
+    if (!fs::exists("/usr/bin/h5dump")) GTEST_SKIP() << "h5dump not installed";
+    const std::string path = file("dump.h5");
+    writeStandardFile(path);
+    const std::string command = "/usr/bin/h5dump -H '" + path + "' > /dev/null 2>&1";
+    EXPECT_EQ(std::system(command.c_str()), 0);
+}
+
+TEST_F(H5mdTest, H5pyCheckAcceptsTheLayout) {
+    const fs::path script = fs::path(PARTICLES_TEST_DATA_DIR) / ".." / ".." / "scripts" / "check_h5md.py";
+    if (!fs::exists("/usr/bin/python3") || !fs::exists(script)) GTEST_SKIP() << "no python3 or script";
+    if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
+    const std::string path = file("h5py.h5");
+    writeStandardFile(path);
+    const std::string command = "/usr/bin/python3 '" + script.string() + "' '" + path + "'";
+    EXPECT_EQ(std::system(command.c_str()), 0);
+}
+
+} // namespace
+} // namespace particles

@@ -565,7 +565,7 @@ private:
         const Real inv_dt = static_cast<Real>(1.0 / m_dt);
         const Real W = static_cast<Real>(m_scene.world_size[0]), H = static_cast<Real>(m_scene.world_size[1]);
         const auto sides = m_scene.walls.sides;
-        perParticle([&](std::size_t i) {
+        auto wall = [&](std::size_t i) {
             const Real r = p.radius[i], im = p.inv_mass[i];
             const Real vx = p.dx[i] * inv_dt, vy = p.dy[i] * inv_dt;
             // v_n is the disk's velocity along the wall's inward normal.
@@ -573,6 +573,26 @@ private:
             if (sides[1] && W - p.x[i] < r) p.ax[i] -= law.force(r - (W - p.x[i]), -vx) * im;
             if (sides[2] && p.y[i] < r) p.ay[i] += law.force(r - p.y[i], vy) * im;
             if (sides[3] && H - p.y[i] < r) p.ay[i] -= law.force(r - (H - p.y[i]), -vy) * im;
+        };
+        if (!m_has_grid) return perParticle(wall);
+        // With a grid, only disks in the outer ring of cells can touch a wall (cell >= 2·r_max):
+        // visit those cells, stripe by stripe. Each disk is written by one task only.
+        const int nu = m_grid.nu(), nv = m_grid.nv();
+        const std::uint32_t* start = m_grid.cellStart();
+        const std::uint32_t* items = m_grid.items();
+        m_executor.parallelFor(m_grid.stripeCount(), [&](int s) {
+            for (int cu = m_grid.stripeColumnBegin(s); cu < m_grid.stripeColumnBegin(s + 1); ++cu) {
+                const std::size_t column = static_cast<std::size_t>(cu) * nv;
+                auto visitCells = [&](std::size_t c0, std::size_t c1) {
+                    for (std::uint32_t k = start[c0]; k < start[c1]; ++k) wall(items[k]);
+                };
+                if (cu == 0 || cu == nu - 1 || nv <= 2) {
+                    visitCells(column, column + nv);
+                } else {
+                    visitCells(column, column + 1);
+                    visitCells(column + nv - 1, column + nv);
+                }
+            }
         });
     }
 

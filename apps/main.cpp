@@ -20,7 +20,10 @@ void addEngineOptions(CLI::App* cmd, EngineArgs& engine) {
     for (const auto& b : availableBackends()) backends += (backends.empty() ? "" : "|") + b;
     cmd->add_option("--backend", engine.backend, "parallel backend: " + backends + " (default: " + availableBackends().front() + ")");
     cmd->add_option("--threads", engine.threads, "worker threads (0 = all cores)");
-    cmd->add_option("--set", engine.sets, "override a scene value: KEY=VALUE, e.g. contacts.stiffness=2e5")->take_all();
+    cmd->add_option("--set", engine.sets, "override a scene value: KEY=VALUE, e.g. contacts.stiffness=2e5 (repeatable)")
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     cmd->add_flag("--force", engine.force, "run even with a dt above the stable limit (with a warning)");
     cmd->add_option("--reorder-every", engine.reorder_every, "steps between sorting the arrays by grid cell (0 = never)")
         ->check(CLI::NonNegativeNumber);

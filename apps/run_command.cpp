@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <sstream>
 
 #include <fmt/core.h>
 
@@ -30,6 +31,19 @@ void printWarnings(const std::vector<std::string>& warnings) {
 }
 
 namespace {
+
+/// The scene as it matters to the physics: output and render settings (which `run` may change,
+/// e.g. with --every) and the text's comments are left out of the comparison.
+std::string physicsText(Scene scene) {
+    scene.output = {};
+    scene.render = {};
+    scene.source.clear();
+    std::istringstream in(sceneToToml(scene));
+    std::string text;
+    for (std::string line; std::getline(in, line);)
+        if (line.empty() || line[0] != '#') text += line + '\n';
+    return text;
+}
 
 void printSummary(const Simulation& sim, const Executor& executor, std::int64_t steps, double wall, double output_s,
                   const std::string& trajectory, std::int64_t frames) {
@@ -66,7 +80,7 @@ int runCommand(const RunArgs& args) {
         scene = parseScene(resume.parameters.scene_toml, args.resume + ":/parameters/scene");
         if (!args.scene.empty()) {
             const Scene given = loadScene(args.scene);
-            if (sceneToToml(given) != sceneToToml(scene))
+            if (physicsText(given) != physicsText(scene))
                 throw ConfigError(args.scene + ": differs from the scene stored in '" + args.resume +
                                   "'; resume with the file alone: particles run --resume " + args.resume);
         }

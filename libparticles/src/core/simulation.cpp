@@ -307,7 +307,9 @@ public:
 
     void restore(const Checkpoint& c) override {
         const std::size_t n = m_store.size();
-        if (c.id.size() != n || c.x.size() != n || c.dx.size() != n || c.ax.size() != n || c.radius.size() != n)
+        bool sizes_match = c.id.size() == n;
+        for (const auto* v : {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass}) sizes_match &= v->size() == n;
+        if (!sizes_match)
             throw ConfigError("checkpoint holds " + std::to_string(c.id.size()) + " particles, the scene " + std::to_string(n));
         if (c.precision_bits != static_cast<int>(sizeof(Real) * 8))
             throw ConfigError("checkpoint was written in float" + std::to_string(c.precision_bits) + ", the scene runs float" +

@@ -1,4 +1,7 @@
+#include <memory>
+
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -10,7 +13,13 @@ namespace {
 
 class TbbExecutor final : public Executor {
 public:
-    explicit TbbExecutor(int threads) : m_arena(threads), m_threads(threads) {}
+    explicit TbbExecutor(int threads) : m_threads(threads) {
+        // oneTBB caps its workers at the core count; asking for more (oversubscription, as the
+        // scaling tool allows) needs the global limit raised while this executor lives.
+        if (threads > tbb::info::default_concurrency())
+            m_limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+        m_arena.initialize(threads);
+    }
     int concurrency() const override { return m_threads; }
     std::string_view name() const override { return "tbb"; }
     void run(int task_count, TaskFunction fn) override {
@@ -31,6 +40,7 @@ public:
     }
 
 private:
+    std::unique_ptr<tbb::global_control> m_limit;
     tbb::task_arena m_arena; // fixes the thread count without touching the global scheduler
     int m_threads;
 };

@@ -1,0 +1,829 @@
+// End-to-end: the `particles` binary run as a user runs it, checked against DESIGN.md's contracts
+// (command line, exit codes, messages naming file/line/key, trajectory layout, bit-for-bit
+// resume). Every test works in its own temporary folder, removed afterwards.
+//
+// The scenes are small so the whole suite stays within seconds on two cores; the one scene taken
+// from apps/scenes/ (default.toml, 4000 disks) runs only 200 steps.
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "particles/h5md.hpp"
+#include "particles/particles.hpp"
+
+extern char** environ;
+
+namespace particles::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBinary = PARTICLES_BINARY;
+const std::string kSourceDir = PARTICLES_SOURCE_DIR;
+const std::string kDefaultScene = kSourceDir + "/apps/scenes/default.toml";
+
+std::string quote(const std::string& s) {
+    std::string out = "'";
+    for (char c : s) {
+        if (c == '\'') out += "'\\''";
+        else out += c;
+    }
+    return out + "'";
+}
+
+std::string readText(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void writeText(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    ASSERT_TRUE(out.good()) << "cannot write " << path;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+#define EXPECT_CONTAINS(text, part) EXPECT_TRUE(contains(text, part)) << "lacks '" << (part) << "' in:\n" << (text)
+#define EXPECT_LACKS(text, part) EXPECT_FALSE(contains(text, part)) << "has '" << (part) << "' in:\n" << (text)
+
+/// 1-based line of the first occurrence of `needle`.
+int lineOf(const std::string& text, const std::string& needle) {
+    const std::size_t at = text.find(needle);
+    return at == std::string::npos ? -1 : 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+}
+
+struct Result {
+    int status = -1;      ///< exit status; -1 when it did not exit normally
+    bool signaled = false;
+    std::string out, err;
+    std::string all() const { return "stdout:\n" + out + "\nstderr:\n" + err; }
+};
+
+bool hasTool(const char* path) { return ::access(path, X_OK) == 0; }
+
+/// A fresh folder per test, removed afterwards (also when the test fails).
+class Cli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string pattern = (fs::temp_directory_path() / "particles-cli-XXXXXX").string();
+        ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+        m_dir = pattern;
+    }
+    void TearDown() override {
+        std::error_code ec;
+        fs::remove_all(m_dir, ec);
+    }
+
+public:
+    fs::path dir() const { return m_dir; }
+    std::string path(const std::string& name) const { return (m_dir / name).string(); }
+
+    /// Runs `particles ARGS` in `cwd` (default: the test folder); stdout and stderr apart.
+    Result run(const std::string& args, const std::string& cwd = "") const {
+        const std::string out = path(".stdout"), err = path(".stderr");
+        const std::string command = "cd " + quote(cwd.empty() ? m_dir.string() : cwd) + " && " + quote(kBinary) + " " +
+                                    args + " > " + quote(out) + " 2> " + quote(err) + " < /dev/null";
+        const int raw = std::system(command.c_str());
+        Result r;
+        if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
+        // A signal inside the child shows as the shell's 128 + n (the shell runs it last).
+        r.signaled = raw == -1 || WIFSIGNALED(raw) || (r.status > 128 && r.status < 160);
+        r.out = readText(out);
+        r.err = readText(err);
+        return r;
+    }
+
+    std::string scene(const std::string& name, const std::string& toml) const {
+        writeText(m_dir / name, toml);
+        return path(name);
+    }
+
+private:
+    fs::path m_dir;
+};
+
+/// A small, fast scene with contacts, walls and gravity: two blocks of disks thrown at each other.
+std::string smallScene(int count_each = 250) {
+    return R"([world]
+size = [60.0, 40.0]
+
+[time]
+dt = "auto"
+steps = 1000
+precision = "float32"
+
+[[particles]]
+count = )" + std::to_string(count_each) + R"(
+radius = [0.5, 0.7]
+spawn = "hex"
+region = [0.0, 0.0, 29.5, 40.0]
+velocity = [15.0, 0.0]
+seed = 2
+
+[[particles]]
+count = )" + std::to_string(count_each) + R"(
+radius = [0.5, 0.7]
+spawn = "hex"
+region = [30.5, 0.0, 60.0, 40.0]
+velocity = [-15.0, 0.0]
+seed = 3
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[contacts]
+stiffness = 1e4
+damping = 2.0
+
+[walls]
+stiffness = 1e4
+damping = 2.0
+)";
+}
+
+void expectSameCheckpoint(const Checkpoint& a, const Checkpoint& b) {
+    EXPECT_EQ(a.step, b.step);
+    EXPECT_EQ(a.time, b.time);
+    EXPECT_EQ(a.dt, b.dt);
+    EXPECT_EQ(a.precision_bits, b.precision_bits);
+    EXPECT_TRUE(a.id == b.id) << "checkpoint id differs";
+    EXPECT_TRUE(a.x == b.x) << "checkpoint x differs";
+    EXPECT_TRUE(a.y == b.y) << "checkpoint y differs";
+    EXPECT_TRUE(a.dx == b.dx) << "checkpoint dx differs";
+    EXPECT_TRUE(a.dy == b.dy) << "checkpoint dy differs";
+    EXPECT_TRUE(a.ax == b.ax) << "checkpoint ax differs";
+    EXPECT_TRUE(a.ay == b.ay) << "checkpoint ay differs";
+    EXPECT_TRUE(a.radius == b.radius) << "checkpoint radius differs";
+    EXPECT_TRUE(a.inv_mass == b.inv_mass) << "checkpoint inv_mass differs";
+}
+
+void expectSameLastFrame(const std::string& a_path, const std::string& b_path) {
+    const LoadedFrame a = readLastFrame(a_path), b = readLastFrame(b_path);
+    ASSERT_FALSE(a.position.empty());
+    EXPECT_TRUE(a.position == b.position) << "last positions differ";
+    EXPECT_TRUE(a.velocity == b.velocity) << "last velocities differ";
+    EXPECT_TRUE(a.radius == b.radius);
+    EXPECT_TRUE(a.mass == b.mass);
+}
+
+/// Frames in /particles/all/position/value, from h5ls ("{7/Inf, 500, 2}"); -1 without h5ls.
+long frameCount(const std::string& file) {
+    if (!hasTool("/usr/bin/h5ls")) return -1;
+    const std::string command = "/usr/bin/h5ls " + quote(file + "/particles/all/position/value") + " 2>&1";
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (pipe == nullptr) return -1;
+    std::string text;
+    char buffer[512];
+    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
+    ::pclose(pipe);
+    std::smatch m;
+    if (!std::regex_search(text, m, std::regex(R"(\{(\d+)/)"))) return -2;
+    return std::stol(m[1]);
+}
+
+std::string shell(const std::string& command) {
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    if (pipe == nullptr) return {};
+    std::string text;
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
+    ::pclose(pipe);
+    return text;
+}
+
+// --- run: the default scene ---------------------------------------------------------------------
+
+TEST_F(Cli, RunDefaultSceneWritesSummaryAndH5mdLayout) {
+    const Result r = run("run " + quote(kDefaultScene) + " --steps 200 -o X.h5");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_FALSE(r.signaled);
+    EXPECT_CONTAINS(r.out, "particle-steps/s");
+    EXPECT_CONTAINS(r.out, "4000 particles");
+    for (const char* phase : {"phase", "grid/sort", "contacts", "walls", "integrate", "output"})
+        EXPECT_CONTAINS(r.out, phase);
+    ASSERT_TRUE(fs::exists(path("X.h5")));
+    // -o wins over the scene's output.trajectory ("default.h5"): no stray file.
+    EXPECT_FALSE(fs::exists(path("default.h5")));
+
+    if (hasTool("/usr/bin/h5ls")) {
+        const std::string listing = shell("/usr/bin/h5ls -r " + quote(path("X.h5")));
+        for (const char* object :
+             {"/h5md ", "/h5md/author ", "/h5md/creator ", "/particles/all/box ", "/particles/all/box/edges ",
+              "/particles/all/position/step ", "/particles/all/position/time ", "/particles/all/position/value ",
+              "/particles/all/velocity/step ", "/particles/all/velocity/time ", "/particles/all/velocity/value ",
+              "/particles/all/id ", "/particles/all/radius ", "/particles/all/mass ",
+              "/observables/kinetic_energy/value ", "/observables/potential_energy/value ",
+              "/observables/total_energy/value ", "/observables/max_overlap/value ",
+              "/observables/contact_count/value ", "/observables/contact_count/step ", "/parameters ",
+              "/parameters/scene "})
+            EXPECT_CONTAINS(listing, object);
+        // [frames, N, 2], extendable along frames; frames at 0 and 200 (every = 500 in the scene).
+        EXPECT_CONTAINS(listing, "/particles/all/position/value Dataset {2/Inf, 4000, 2}");
+        for (const char* name : {"id", "radius", "mass"})
+            EXPECT_TRUE(std::regex_search(listing, std::regex(std::string("/particles/all/") + name + R"(\s+Dataset \{4000\})")))
+                << name << " is not a fixed [N] dataset:\n" << listing;
+    }
+    if (hasTool("/usr/bin/h5dump")) {
+        const std::string header = shell("/usr/bin/h5dump -A -H " + quote(path("X.h5")));
+        for (const char* attribute : {"ATTRIBUTE \"version\"", "ATTRIBUTE \"name\"", "ATTRIBUTE \"dimension\"",
+                                      "ATTRIBUTE \"boundary\""})
+            EXPECT_CONTAINS(header, attribute);
+        EXPECT_CONTAINS(header, "\"particles\"");
+    }
+
+    const LoadedFrame frame = readLastFrame(path("X.h5"));
+    EXPECT_EQ(frame.position.size(), 2u * 4000);
+    EXPECT_EQ(frame.velocity.size(), 2u * 4000);
+    EXPECT_EQ(frame.radius.size(), 4000u);
+    EXPECT_EQ(frame.mass.size(), 4000u);
+    const ResumeData resume = readResumeData(path("X.h5"));
+    EXPECT_EQ(resume.checkpoint.step, 200);
+    EXPECT_EQ(resume.checkpoint.id.size(), 4000u);
+    EXPECT_EQ(resume.checkpoint.x.size(), 4000u);
+    EXPECT_EQ(resume.parameters.box[0], 300.0);
+    EXPECT_EQ(resume.parameters.box[1], 200.0);
+    EXPECT_CONTAINS(resume.parameters.scene_toml, "[contacts]");
+    for (double v : frame.position) ASSERT_TRUE(std::isfinite(v));
+}
+
+// --- bad input ----------------------------------------------------------------------------------
+
+/// A valid scene; each bad case replaces one line.
+const char* kGoodScene = R"([world]
+size = [50.0, 50.0]
+
+[time]
+dt = "auto"
+
+[[particles]]
+count = 100
+radius = 0.5
+spawn = "hex"
+
+[contacts]
+stiffness = 1e4
+damping = 1.0
+
+[output]
+trajectory = "from_scene.h5"
+)";
+
+std::string replaceLine(const std::string& text, const std::string& line, const std::string& with) {
+    const std::size_t at = text.find(line);
+    if (at == std::string::npos) return text + "\n# replaceLine: '" + line + "' not found\n";
+    return text.substr(0, at) + with + text.substr(at + line.size());
+}
+
+struct BadCase {
+    const char* name;
+    const char* line;        ///< line(s) of kGoodScene replaced
+    const char* with;        ///< its replacement
+    const char* key;         ///< expected in the message ("" when there is none)
+    const char* message;     ///< expected in the message
+    const char* located_at;  ///< text of the line the message must name (default: `with`)
+};
+
+TEST_F(Cli, GoodSceneOfTheBadInputTableRuns) {
+    // Guards the table below: with no line replaced, the scene runs and writes its output.
+    const std::string file = scene("good.toml", kGoodScene);
+    const Result r = run("run " + quote(file) + " --steps 5 -o out.h5 -q");
+    EXPECT_EQ(r.status, 0) << r.all();
+    EXPECT_TRUE(fs::exists(path("out.h5")));
+}
+
+TEST_F(Cli, BadScenesExitTwoNamingFileLineAndKeyAndWriteNothing) {
+    const BadCase cases[] = {
+        {"toml syntax", "stiffness = 1e4", "stiffness = = 1e4", "", "TOML syntax error", nullptr},
+        {"unknown key", "stiffness = 1e4", "stifness = 1e4", "contacts.stifness", "did you mean 'stiffness'", nullptr},
+        {"unknown table", "[contacts]", "[contact]", "contact", "did you mean 'contacts'", nullptr},
+        {"wrong type", "count = 100", "count = \"many\"", "particles[0].count", "expected an integer", nullptr},
+        {"wrong choice", "spawn = \"hex\"", "spawn = \"hexx\"", "particles[0].spawn", "did you mean \"hex\"", nullptr},
+        {"negative radius", "radius = 0.5", "radius = -0.5", "particles[0].radius", "must be > 0", nullptr},
+        {"zero-size world", "size = [50.0, 50.0]", "size = [0.0, 50.0]", "world.size", "must be > 0", nullptr},
+        {"do not fit", "count = 100", "count = 100000", "particles[0]", "do not fit", "[[particles]]"},
+        {"nan", "stiffness = 1e4", "stiffness = nan", "contacts.stiffness", "finite", nullptr},
+        {"inf", "damping = 1.0", "damping = inf", "contacts.damping", "finite", nullptr},
+        {"dt above the stable limit", "dt = \"auto\"", "dt = 0.05", "time.dt", "stable limit", nullptr},
+        {"missing spawn file", "count = 100\nradius = 0.5\nspawn = \"hex\"", "spawn = \"file\"\nfile = \"nope.h5\"",
+         "particles[0].file", "nope.h5", "[[particles]]"},
+    };
+    for (const BadCase& c : cases) {
+        SCOPED_TRACE(c.name);
+        const std::string toml = replaceLine(kGoodScene, c.line, c.with);
+        const std::string file = scene("bad.toml", toml);
+        const Result r = run("run " + quote(file) + " --steps 5 -o out.h5");
+        EXPECT_EQ(r.status, 2) << r.all();
+        EXPECT_FALSE(r.signaled);
+        const int line = lineOf(toml, c.located_at ? c.located_at : c.with);
+        ASSERT_GT(line, 0);
+        EXPECT_CONTAINS(r.err, file + ":" + std::to_string(line) + ":");
+        if (*c.key) {
+            EXPECT_CONTAINS(r.err, c.key);
+        }
+        EXPECT_CONTAINS(r.err, c.message);
+        EXPECT_FALSE(fs::exists(path("out.h5"))) << "a failed run left its -o file";
+        EXPECT_FALSE(fs::exists(path("from_scene.h5"))) << "a failed run created the scene's trajectory";
+        // info refuses the same scenes the same way.
+        const Result i = run("info " + quote(file));
+        EXPECT_EQ(i.status, 2) << i.all();
+        EXPECT_CONTAINS(i.err, file + ":" + std::to_string(line) + ":");
+    }
+}
+
+TEST_F(Cli, AFailedRunLeavesAnExistingOutputFileAlone) {
+    writeText(dir() / "out.h5", "not touched");
+    const std::string file = scene("bad.toml", replaceLine(kGoodScene, "radius = 0.5", "radius = -0.5"));
+    EXPECT_EQ(run("run " + quote(file) + " -o out.h5").status, 2);
+    EXPECT_EQ(run("run " + quote(scene("good.toml", kGoodScene)) + " -o out.h5 --backend nope").status, 2);
+    EXPECT_EQ(readText(dir() / "out.h5"), "not touched");
+}
+
+TEST_F(Cli, DtAboveTheLimitNamesTheLimitAndForceRunsWithAWarning) {
+    const std::string toml = replaceLine(kGoodScene, "dt = \"auto\"", "dt = 0.05");
+    const std::string file = scene("fast.toml", toml);
+    const Result r = run("run " + quote(file) + " --steps 5 -o out.h5");
+    ASSERT_EQ(r.status, 2) << r.all();
+    EXPECT_CONTAINS(r.err, "time.dt");
+    EXPECT_CONTAINS(r.err, "stable limit");
+    EXPECT_CONTAINS(r.err, "--force");
+    EXPECT_CONTAINS(r.err, "auto");
+    // The limit itself, as a number in seconds: "above the stable limit 0.00… s".
+    EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(stable limit [0-9.e+-]+ s)"))) << r.err;
+    EXPECT_FALSE(fs::exists(path("out.h5")));
+
+    // The disks stand still apart from each other: nothing goes unstable in 5 steps.
+    const Result forced = run("run " + quote(file) + " --steps 5 -o out.h5 --force");
+    EXPECT_EQ(forced.status, 0) << forced.all();
+    EXPECT_CONTAINS(forced.err, "warning");
+    EXPECT_CONTAINS(forced.err, "stable limit");
+    EXPECT_TRUE(fs::exists(path("out.h5")));
+}
+
+TEST_F(Cli, SetOverrideErrorsNameTheOverride) {
+    const std::string file = scene("good.toml", kGoodScene);
+    const Result r = run("run " + quote(file) + " --set contacts.stiffness=-1 -o out.h5");
+    EXPECT_EQ(r.status, 2) << r.all();
+    EXPECT_CONTAINS(r.err, "contacts.stiffness");
+    EXPECT_CONTAINS(r.err, "--set");
+    EXPECT_FALSE(fs::exists(path("out.h5")));
+}
+
+TEST_F(Cli, BadUsageExitsTwoAndWritesNothing) {
+    const std::string file = scene("good.toml", kGoodScene);
+    struct Usage {
+        std::string args, expected;
+    };
+    const Usage usages[] = {
+        {"run " + quote(file) + " --steps 5 -o out.h5 --bogus", "--bogus"},
+        {"run " + quote(file) + " --steps 5 -o out.h5 --backend nope", "nope"},
+        {"run " + quote(file) + " --steps 5 -o out.h5 --every 0", "--every"},
+        {"run " + quote(file) + " --steps 5 -o out.h5 --threads -1", "threads"},
+        {"run " + quote(file) + " --steps -5 -o out.h5", "steps"},
+        {"run " + quote(file) + " --steps 5 -o out.h5 --backend serial --threads 3", "serial"},
+        {"run -o out.h5", "SCENE"},
+        {"frobnicate " + quote(file), "subcommand"},
+        {"", ""},
+    };
+    for (const Usage& u : usages) {
+        SCOPED_TRACE(u.args);
+        const Result r = run(u.args);
+        EXPECT_EQ(r.status, 2) << r.all();
+        EXPECT_FALSE(r.signaled);
+        EXPECT_CONTAINS(r.out + r.err, u.expected);
+        EXPECT_FALSE(fs::exists(path("out.h5")));
+        EXPECT_FALSE(fs::exists(path("from_scene.h5")));
+    }
+}
+
+TEST_F(Cli, MissingSceneFileIsAnErrorNamingIt) {
+    const Result r = run("run " + quote(path("absent.toml")) + " -o out.h5");
+    EXPECT_TRUE(r.status == 1 || r.status == 2) << r.all();
+    EXPECT_CONTAINS(r.err, "absent.toml");
+    EXPECT_FALSE(fs::exists(path("out.h5")));
+}
+
+// --- unstable -----------------------------------------------------------------------------------
+
+const char* kUnstableScene = R"([world]
+size = [40.0, 40.0]
+
+[time]
+dt = 0.05
+
+[[particles]]
+count = 200
+radius = 0.5
+spawn = "hex"
+spacing = 1.05
+velocity = [0.0, -5.0]
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[contacts]
+stiffness = 1e4
+
+[walls]
+stiffness = 1e4
+)";
+
+void checkUnstableRun(const Result& r, const std::string& trajectory) {
+    EXPECT_EQ(r.status, 3) << r.all();
+    EXPECT_FALSE(r.signaled);
+    EXPECT_CONTAINS(r.err, "particle ");
+    EXPECT_CONTAINS(r.err, "step ");
+    EXPECT_CONTAINS(r.err, "likely cause");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(particle (\d+) .* at step (\d+))"))) << r.err;
+    const long bad_step = std::stol(m[2]);
+    EXPECT_GE(bad_step, 1);
+
+    // The file ends with the last good state: the step before the failure, finite, inside.
+    ASSERT_TRUE(fs::exists(trajectory));
+    const LoadedFrame frame = readLastFrame(trajectory);
+    ASSERT_FALSE(frame.position.empty());
+    int bad = 0;
+    for (std::size_t k = 0; k < frame.position.size(); ++k) {
+        const double v = frame.position[k];
+        if (!std::isfinite(v) || v < 0.0 || v > 40.0) ++bad;
+    }
+    for (double v : frame.velocity)
+        if (!std::isfinite(v)) ++bad;
+    EXPECT_EQ(bad, 0) << "the last frame holds non-finite or escaped values";
+    const ResumeData resume = readResumeData(trajectory);
+    EXPECT_EQ(resume.checkpoint.step, bad_step - 1);
+}
+
+TEST_F(Cli, UnstableRunExitsThreeNamingParticleStepAndCause) {
+    const std::string file = scene("unstable.toml", kUnstableScene);
+    for (const char* every : {"1", "7"}) {
+        SCOPED_TRACE(std::string("--every ") + every);
+        const std::string out = path(std::string("U") + every + ".h5");
+        const Result r = run("run " + quote(file) + " --force --steps 5000 --every " + every + " -o " + quote(out));
+        checkUnstableRun(r, out);
+        EXPECT_CONTAINS(r.err, "last good frame");
+    }
+}
+
+TEST_F(Cli, UnstableRunWithoutOutputStillExitsThree) {
+    std::string toml = kUnstableScene;
+    const std::string file = scene("unstable.toml", toml);
+    const Result r = run("run " + quote(file) + " --force --steps 5000");
+    EXPECT_EQ(r.status, 3) << r.all();
+    EXPECT_CONTAINS(r.err, "likely cause");
+}
+
+// --- resume -------------------------------------------------------------------------------------
+
+std::string parallelBackend() {
+    for (const auto& name : availableBackends())
+        if (name != "serial") return name;
+    return "serial";
+}
+
+void checkResumeContinuesBitForBit(const Cli& cli, const std::string& file, const std::string& set) {
+    auto path = [&cli](const std::string& name) { return cli.path(name); };
+    // A on one backend, B and its continuation on others: the contract holds across them too.
+    const Result a = cli.run("run " + quote(file) + set + " --steps 600 --every 100 -o A.h5 --backend serial");
+    ASSERT_EQ(a.status, 0) << a.all();
+    const std::string threads = parallelBackend() == "serial" ? "" : " --threads 2";
+    const Result b = cli.run("run " + quote(file) + set + " --steps 300 --every 100 -o B.h5 --backend " +
+                             parallelBackend() + threads + " -q");
+    ASSERT_EQ(b.status, 0) << b.all();
+    EXPECT_EQ(readResumeData(path("B.h5")).checkpoint.step, 300);
+    const Result c = cli.run("run --resume B.h5 --steps 600 -q");
+    ASSERT_EQ(c.status, 0) << c.all();
+
+    expectSameLastFrame(path("A.h5"), path("B.h5"));
+    const ResumeData ra = readResumeData(path("A.h5")), rb = readResumeData(path("B.h5"));
+    EXPECT_EQ(ra.checkpoint.step, 600);
+    expectSameCheckpoint(ra.checkpoint, rb.checkpoint);
+    // Frames 0, 100, …, 600 in both, and the same values in every frame.
+    EXPECT_EQ(frameCount(path("A.h5")), frameCount(path("B.h5")));
+    if (hasTool("/usr/bin/h5ls")) {
+        EXPECT_EQ(frameCount(path("A.h5")), 7);
+    }
+    if (hasTool("/usr/bin/h5dump")) {
+        for (const char* dataset : {"/particles/all/position/value", "/particles/all/velocity/value",
+                                    "/particles/all/position/step", "/observables/total_energy/value"}) {
+            SCOPED_TRACE(dataset);
+            const std::string options = std::string(" -m %.17g -d ") + dataset + " ";
+            std::string da = shell("/usr/bin/h5dump" + options + quote(path("A.h5")));
+            std::string db = shell("/usr/bin/h5dump" + options + quote(path("B.h5")));
+            da = da.substr(da.find('\n') + 1); // the first line names the file
+            db = db.substr(db.find('\n') + 1);
+            EXPECT_TRUE(da == db) << "the stored history differs";
+        }
+    }
+    // The blocks really collided: this is not a trivially reproducible free flight.
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(a.out, m, std::regex(R"((\d+) contacts)"))) << a.out;
+    EXPECT_GT(std::stol(m[1]), 100) << a.out;
+}
+
+TEST_F(Cli, ResumeContinuesBitForBit) {
+    checkResumeContinuesBitForBit(*this, scene("small.toml", smallScene()), "");
+}
+
+TEST_F(Cli, ResumeContinuesBitForBitInFloat64) {
+    const std::string file = scene("small.toml", smallScene());
+    checkResumeContinuesBitForBit(*this, file, " --set time.precision=float64");
+    EXPECT_EQ(readResumeData(path("B.h5")).checkpoint.precision_bits, 64);
+}
+
+// `run SCENE --resume FILE` is accepted when SCENE is the scene stored in FILE: run_command.cpp
+// compares the physics of the two (comments, output and render settings left out, so a first run
+// with --every K resumes with its scene) and refuses a different one.
+TEST_F(Cli, ResumeWithTheSameSceneFileIsAccepted) {
+    const std::string file = scene("small.toml", smallScene(50));
+    ASSERT_EQ(run("run " + quote(file) + " --steps 100 -o B.h5 -q").status, 0);
+    const Result r = run("run " + quote(file) + " --resume B.h5 --steps 200 -q");
+    EXPECT_EQ(r.status, 0) << r.all();
+    // A different scene is refused, and says why.
+    const std::string other = scene("other.toml", smallScene(60));
+    const Result o = run("run " + quote(other) + " --resume B.h5 --steps 200 -q");
+    EXPECT_EQ(o.status, 2) << o.all();
+    EXPECT_CONTAINS(o.err, "differs");
+}
+
+TEST_F(Cli, ResumeWithTheSameSceneAndEveryIsAccepted) {
+    const std::string file = scene("small.toml", smallScene(50));
+    ASSERT_EQ(run("run " + quote(file) + " --steps 100 --every 50 -o B.h5 -q").status, 0);
+    const Result r = run("run " + quote(file) + " --resume B.h5 --steps 200 --every 50 -q");
+    EXPECT_EQ(r.status, 0) << r.all();
+}
+
+TEST_F(Cli, ResumeRejectsChangesAndGoingBackwards) {
+    const std::string file = scene("small.toml", smallScene(50));
+    ASSERT_EQ(run("run " + quote(file) + " --steps 100 --every 50 -o B.h5 -q").status, 0);
+    const Result back = run("run --resume B.h5 --steps 50 -q");
+    EXPECT_EQ(back.status, 2) << back.all();
+    EXPECT_CONTAINS(back.err, "already at step 100");
+    const Result set = run("run --resume B.h5 --steps 200 --set contacts.stiffness=2e4 -q");
+    EXPECT_EQ(set.status, 2) << set.all();
+    EXPECT_CONTAINS(set.err, "--set");
+    EXPECT_EQ(readResumeData(path("B.h5")).checkpoint.step, 100) << "a refused resume changed the file";
+    const Result missing = run("run --resume nope.h5 --steps 200 -q");
+    EXPECT_NE(missing.status, 0);
+    EXPECT_FALSE(missing.signaled);
+    EXPECT_CONTAINS(missing.err, "nope.h5");
+}
+
+/// Starts `particles ARGS…` in the background (stdout/stderr to files); returns its pid.
+pid_t spawnBackground(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(kBinary.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, kBinary.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    return rc == 0 ? pid : -1;
+}
+
+// KnownBug: fails intermittently (about one run in four here) because of h5md_writer.cpp:
+//  - writeCheckpoint() overwrites /checkpoint/{id, x, …} in place and the @step attribute last,
+//    so a kill in between leaves arrays of step s + every under @step = s (or arrays of two
+//    different steps); readResumeData() accepts it and the resumed run silently diverges;
+//  - a kill between two flushes can leave the file unreadable ("HDF5: addr overflow … eoa"):
+//    HDF5 may write metadata pointing past the end-of-allocation recorded at the last flush.
+TEST_F(Cli, KnownBug_ResumeAfterSigkillContinuesBitForBit) {
+    const std::string file = scene("small.toml", smallScene(150));
+    const std::string killed = path("K.h5");
+    const pid_t pid = spawnBackground({"run", file, "--steps", "100000000", "--every", "50", "-o", killed},
+                                      path("K.out"), path("K.err"));
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    int status = 0;
+    pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == 0) {
+        ASSERT_EQ(::kill(pid, SIGKILL), 0);
+        done = ::waitpid(pid, &status, 0);
+        ASSERT_EQ(done, pid);
+        EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    } else {
+        FAIL() << "the background run ended by itself (status " << status << "):\n" << readText(path("K.err"));
+    }
+
+    // Readable up to its last frame, with a checkpoint at a frame step.
+    const ResumeData at_kill = readResumeData(killed);
+    const std::int64_t k = at_kill.checkpoint.step;
+    EXPECT_EQ(k % 50, 0);
+    const LoadedFrame frame = readLastFrame(killed);
+    EXPECT_EQ(frame.position.size(), 2u * 300);
+    const std::int64_t target = (k / 50 + 4) * 50;
+
+    const Result resumed = run("run --resume K.h5 --steps " + std::to_string(target) + " -q");
+    ASSERT_EQ(resumed.status, 0) << resumed.all();
+    const Result straight = run("run " + quote(file) + " --steps " + std::to_string(target) + " --every 50 -o S.h5 -q");
+    ASSERT_EQ(straight.status, 0) << straight.all();
+
+    expectSameLastFrame(path("S.h5"), killed);
+    const ResumeData rs = readResumeData(path("S.h5")), rk = readResumeData(killed);
+    EXPECT_EQ(rs.checkpoint.step, target);
+    expectSameCheckpoint(rs.checkpoint, rk.checkpoint);
+    // Any frame written after the checkpoint by the killed run is dropped: one frame per 50 steps.
+    if (hasTool("/usr/bin/h5ls")) {
+        EXPECT_EQ(frameCount(killed), target / 50 + 1);
+        EXPECT_EQ(frameCount(path("S.h5")), target / 50 + 1);
+    }
+}
+
+TEST_F(Cli, StopBySigtermLeavesAResumableFile) {
+    // SIGTERM (and SIGINT) end the run cleanly at the next block: exit 128 + 15, a final frame
+    // and checkpoint at that step, and a hint how to continue.
+    const std::string file = scene("small.toml", smallScene(150));
+    const std::string stopped = path("T.h5");
+    const pid_t pid = spawnBackground({"run", file, "--steps", "100000000", "--every", "50", "-o", stopped},
+                                      path("T.out"), path("T.err"));
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    ASSERT_EQ(::waitpid(pid, nullptr, WNOHANG), 0) << "the background run ended by itself:\n" << readText(path("T.err"));
+    ASSERT_EQ(::kill(pid, SIGTERM), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal instead of exiting";
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+    const std::string err = readText(path("T.err"));
+    EXPECT_CONTAINS(err, "--resume");
+
+    const std::int64_t k = readResumeData(stopped).checkpoint.step;
+    const std::int64_t target = (k / 50 + 3) * 50;
+    const Result resumed = run("run --resume T.h5 --steps " + std::to_string(target) + " -q");
+    ASSERT_EQ(resumed.status, 0) << resumed.all();
+    const Result straight = run("run " + quote(file) + " --steps " + std::to_string(target) + " --every 50 -o S.h5 -q");
+    ASSERT_EQ(straight.status, 0) << straight.all();
+    expectSameLastFrame(path("S.h5"), stopped);
+    expectSameCheckpoint(readResumeData(path("S.h5")).checkpoint, readResumeData(stopped).checkpoint);
+}
+
+// --- spawn = "file" -----------------------------------------------------------------------------
+
+TEST_F(Cli, SpawnFileReadsBackWhatRunWrote) {
+    const std::string old_scene = scene("old.toml", smallScene(100));
+    ASSERT_EQ(run("run " + quote(old_scene) + " --steps 150 --every 50 -o old.h5 -q").status, 0);
+    // Relative to the scene's folder, not the working directory: run it from elsewhere.
+    fs::create_directories(dir() / "sub");
+    const std::string new_scene = scene("new.toml", R"([world]
+size = [60.0, 40.0]
+
+[time]
+dt = "auto"
+precision = "float32"
+
+[[particles]]
+spawn = "file"
+file = "old.h5"
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[contacts]
+stiffness = 1e4
+damping = 2.0
+
+[walls]
+stiffness = 1e4
+damping = 2.0
+)");
+    const Result r = run("run " + quote(new_scene) + " --steps 0 -o new.h5 -q", path("sub"));
+    ASSERT_EQ(r.status, 0) << r.all();
+    const LoadedFrame old_frame = readLastFrame(path("old.h5"));
+    const LoadedFrame new_frame = readLastFrame(path("sub/new.h5"));
+    ASSERT_EQ(new_frame.position.size(), 2u * 200);
+    EXPECT_TRUE(new_frame.position == old_frame.position) << "step-0 positions differ from the old last frame";
+    EXPECT_TRUE(new_frame.radius == old_frame.radius);
+    EXPECT_TRUE(new_frame.mass == old_frame.mass);
+    ASSERT_EQ(new_frame.velocity.size(), old_frame.velocity.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < old_frame.velocity.size(); ++k)
+        worst = std::max(worst, std::abs(new_frame.velocity[k] - old_frame.velocity[k]) /
+                                    std::max(1.0, std::abs(old_frame.velocity[k])));
+    EXPECT_LT(worst, 1e-3) << "step-0 velocities should be the old file's";
+    // And it runs on from there.
+    EXPECT_EQ(run("run " + quote(new_scene) + " --steps 20 -o sub/more.h5 -q").status, 0);
+}
+
+// --- info ---------------------------------------------------------------------------------------
+
+/// The lines of info's pipeline section, trimmed.
+std::vector<std::string> pipelineLines(const std::string& info) {
+    std::vector<std::string> lines;
+    const std::size_t at = info.find("# pipeline");
+    if (at == std::string::npos) return lines;
+    std::istringstream in(info.substr(at));
+    std::string line;
+    std::getline(in, line); // the heading
+    while (std::getline(in, line) && !line.empty() && line[0] != '#') {
+        const std::size_t first = line.find_first_not_of(' ');
+        if (first == std::string::npos) break;
+        lines.push_back(line.substr(first));
+    }
+    return lines;
+}
+
+bool startsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+
+TEST_F(Cli, InfoShowsPipelineAndTimeStep) {
+    const Result r = run("info " + quote(kDefaultScene));
+    ASSERT_EQ(r.status, 0) << r.all();
+    const auto lines = pipelineLines(r.out);
+    ASSERT_FALSE(lines.empty()) << r.out;
+    auto has = [&](const char* stage) {
+        return std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return startsWith(l, stage); });
+    };
+    EXPECT_TRUE(has("integrate"));
+    EXPECT_TRUE(has("grid"));
+    EXPECT_TRUE(has("contacts"));
+    EXPECT_TRUE(has("walls"));
+    EXPECT_FALSE(has("drag"));
+    EXPECT_FALSE(has("attractor"));
+    EXPECT_CONTAINS(r.out, "dt ");
+    EXPECT_CONTAINS(r.out, "steps per contact");
+    EXPECT_CONTAINS(r.out, "4000 particles");
+    EXPECT_FALSE(fs::exists(path("default.h5"))) << "info must not write the trajectory";
+}
+
+TEST_F(Cli, InfoOfAGravityOnlySceneHasNoGridContactsOrWalls) {
+    const std::string file = scene("fall.toml", R"([world]
+size = [100.0, 100.0]
+
+[time]
+dt = 1e-3
+
+[[particles]]
+count = 50
+radius = 1.0
+
+[gravity]
+acceleration = [0.0, -9.81]
+)");
+    const Result r = run("info " + quote(file));
+    ASSERT_EQ(r.status, 0) << r.all();
+    const auto lines = pipelineLines(r.out);
+    ASSERT_EQ(lines.size(), 1u) << r.out;
+    EXPECT_TRUE(startsWith(lines[0], "integrate")) << lines[0];
+    EXPECT_CONTAINS(lines[0], "gravity");
+    for (const auto& l : lines)
+        for (const char* absent : {"grid", "contacts", "walls"}) EXPECT_FALSE(startsWith(l, absent)) << l;
+    EXPECT_LACKS(r.out, "# grid");
+    EXPECT_LACKS(r.out, "steps per contact");
+}
+
+TEST_F(Cli, SetShowsInInfosResolvedScene) {
+    const Result r = run("info " + quote(kDefaultScene) + " --set contacts.stiffness=2e5");
+    ASSERT_EQ(r.status, 0) << r.all();
+    // The [contacts] table of the resolved scene holds the new stiffness.
+    const std::size_t table = r.out.find("\n[contacts]\n");
+    ASSERT_NE(table, std::string::npos) << r.out;
+    const std::size_t key = r.out.find("stiffness = ", table);
+    ASSERT_NE(key, std::string::npos);
+    const double value = std::strtod(r.out.c_str() + key + 12, nullptr);
+    EXPECT_EQ(value, 2e5);
+    EXPECT_CONTAINS(r.out, "k = 200000");
+    // Only contacts changed: the walls keep 1e5.
+    const std::size_t walls = r.out.find("\n[walls]\n");
+    ASSERT_NE(walls, std::string::npos);
+    EXPECT_EQ(std::strtod(r.out.c_str() + r.out.find("stiffness = ", walls) + 12, nullptr), 1e5);
+}
+
+TEST_F(Cli, SetWithATypoSuggestsTheKey) {
+    const Result r = run("info " + quote(kDefaultScene) + " --set contacts.stiffnes=1");
+    EXPECT_EQ(r.status, 2) << r.all();
+    EXPECT_CONTAINS(r.err, "did you mean");
+    EXPECT_CONTAINS(r.err, "stiffness");
+    EXPECT_CONTAINS(r.err, "contacts.stiffnes");
+    const Result run_typo = run("run " + quote(kDefaultScene) + " --set contacts.stiffnes=1 -o out.h5");
+    EXPECT_EQ(run_typo.status, 2) << run_typo.all();
+    EXPECT_CONTAINS(run_typo.err, "did you mean");
+    EXPECT_FALSE(fs::exists(path("out.h5")));
+}
+
+} // namespace
+} // namespace particles::test

@@ -4,11 +4,24 @@
 // particles::ConfigError / SimulationError / IoError and mapped to those codes in main.cpp.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+namespace CLI {
+class App;
+}
+
 namespace particles::app {
+
+/// A registered subcommand: main() runs `run` when `command` was chosen on the command line.
+/// Each subcommand's file registers its own options (add*Command), so adding one touches
+/// main.cpp in one line.
+struct Subcommand {
+    CLI::App* command = nullptr;
+    std::function<int()> run;
+};
 
 struct EngineArgs {
     std::string backend;              ///< empty = the first available
@@ -34,5 +47,15 @@ struct InfoArgs {
     EngineArgs engine;
 };
 int infoCommand(const InfoArgs& args);
+
+/// --backend, --threads, --set, --force, --reorder-every: the options of every command that
+/// builds a simulation.
+void addEngineOptions(CLI::App* command, EngineArgs& engine);
+
+Subcommand addRunCommand(CLI::App& app);
+Subcommand addInfoCommand(CLI::App& app);
+Subcommand addRenderCommand(CLI::App& app);
+Subcommand addSweepCommand(CLI::App& app);
+Subcommand addScaleCommand(CLI::App& app);
 
 } // namespace particles::app

@@ -1,5 +1,5 @@
-// particles: the command line. Subcommands in their own files; exit codes (DESIGN.md):
-// 0 done, 2 bad usage or scene, 3 the simulation went unstable, 1 anything else.
+// particles: the command line. Subcommands register themselves from their own files; exit codes
+// (DESIGN.md): 0 done, 2 bad usage or scene, 3 the simulation went unstable, 1 anything else.
 
 #include <cstdio>
 #include <new>
@@ -10,10 +10,7 @@
 #include "commands.hpp"
 #include "particles/particles.hpp"
 
-namespace {
-
-using namespace particles;
-using namespace particles::app;
+namespace particles::app {
 
 void addEngineOptions(CLI::App* cmd, EngineArgs& engine) {
     std::string backends;
@@ -29,27 +26,39 @@ void addEngineOptions(CLI::App* cmd, EngineArgs& engine) {
         ->check(CLI::NonNegativeNumber);
 }
 
-} // namespace
+Subcommand addRunCommand(CLI::App& app) {
+    auto args = std::make_shared<RunArgs>();
+    auto* cmd = app.add_subcommand("run", "simulate a scene; write an H5MD trajectory; print a summary");
+    cmd->add_option("scene", args->scene, "scene file (TOML); optional with --resume");
+    addEngineOptions(cmd, args->engine);
+    cmd->add_option("--steps", args->steps, "total steps (default: time.steps of the scene)");
+    cmd->add_option("-o,--output", args->output, "trajectory file (H5MD); default: output.trajectory");
+    cmd->add_option("--every", args->every, "steps between frames (default: output.every)");
+    cmd->add_option("--resume", args->resume, "continue the run stored in this trajectory, bit for bit");
+    cmd->add_flag("-q,--quiet", args->quiet, "no summary, no progress bar");
+    return {cmd, [args] { return runCommand(*args); }};
+}
+
+Subcommand addInfoCommand(CLI::App& app) {
+    auto args = std::make_shared<InfoArgs>();
+    auto* cmd = app.add_subcommand("info", "the resolved scene, the effects pipeline, time-step stability, memory");
+    cmd->add_option("scene", args->scene, "scene file (TOML)")->required();
+    addEngineOptions(cmd, args->engine);
+    return {cmd, [args] { return infoCommand(*args); }};
+}
+
+} // namespace particles::app
 
 int main(int argc, char** argv) {
+    using namespace particles;
+    using namespace particles::app;
     CLI::App app{"particles: parallel 2D disk simulations (spring-dashpot contacts on a striped grid)"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string(kVersion));
 
-    RunArgs run;
-    auto* run_cmd = app.add_subcommand("run", "simulate a scene; write an H5MD trajectory; print a summary");
-    run_cmd->add_option("scene", run.scene, "scene file (TOML); optional with --resume");
-    addEngineOptions(run_cmd, run.engine);
-    run_cmd->add_option("--steps", run.steps, "total steps (default: time.steps of the scene)");
-    run_cmd->add_option("-o,--output", run.output, "trajectory file (H5MD); default: output.trajectory");
-    run_cmd->add_option("--every", run.every, "steps between frames (default: output.every)");
-    run_cmd->add_option("--resume", run.resume, "continue the run stored in this trajectory, bit for bit");
-    run_cmd->add_flag("-q,--quiet", run.quiet, "no summary, no progress bar");
-
-    InfoArgs info;
-    auto* info_cmd = app.add_subcommand("info", "the resolved scene, the effects pipeline, time-step stability, memory");
-    info_cmd->add_option("scene", info.scene, "scene file (TOML)")->required();
-    addEngineOptions(info_cmd, info.engine);
+    const std::vector<Subcommand> subcommands = {
+        addRunCommand(app), addInfoCommand(app), addRenderCommand(app), addSweepCommand(app), addScaleCommand(app),
+    };
 
     try {
         app.parse(argc, argv);
@@ -65,8 +74,8 @@ int main(int argc, char** argv) {
     }
 
     try {
-        if (*run_cmd) return runCommand(run);
-        if (*info_cmd) return infoCommand(info);
+        for (const auto& sub : subcommands)
+            if (sub.command && *sub.command) return sub.run();
     } catch (const ConfigError& e) {
         fmt::print(stderr, "particles: error: {}\n", e.what());
         return 2;

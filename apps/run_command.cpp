@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -96,6 +97,17 @@ int runCommand(const RunArgs& args) {
     const std::int64_t total_steps = args.steps ? *args.steps : scene.time.steps;
     if (total_steps < 0) throw ConfigError("--steps: must be >= 0");
 
+    if (!trajectory.empty() && !resuming) {
+        // The output is replaced: it must not be one of this run's own inputs.
+        std::vector<std::string> inputs{args.scene};
+        for (const auto& g : scene.groups)
+            if (g.spawn == SpawnKind::File) inputs.push_back(g.file);
+        std::error_code ec;
+        for (const auto& input : inputs)
+            if (!input.empty() && std::filesystem::equivalent(trajectory, input, ec))
+                throw ConfigError("-o " + trajectory + ": is also an input of this run ('" + input +
+                                  "'); writing it would destroy it");
+    }
     auto executor = makeExecutorFromArgs(args.engine);
     SimulationOptions options = simulationOptions(args.engine);
     if (resuming) options.resume_from = &resume.checkpoint;

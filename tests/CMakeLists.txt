@@ -36,6 +36,7 @@ gtest_discover_tests(h5md_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${P
 add_executable(cli_tests
   support/test_main.cpp
   apps/cli_test.cpp
+  apps/cli_guard_test.cpp
 )
 target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cli_tests PRIVATE particles::h5md GTest::gtest)

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <string>
 #include <thread>
 
@@ -20,6 +21,13 @@ std::vector<std::string> availableBackends() {
 
 std::unique_ptr<Executor> makeExecutor(std::string_view backend, int threads) {
     if (threads < 0) throw ConfigError("--threads: must be >= 0 (0 = all cores), got " + std::to_string(threads));
+    // Oversubscription is allowed (the scaling tool flags it), but not so far that creating the
+    // threads fails and takes the process down.
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int max_threads = std::max(256, 8 * cores);
+    if (threads > max_threads)
+        throw ConfigError("--threads " + std::to_string(threads) + ": at most " + std::to_string(max_threads) +
+                          " on this machine (" + std::to_string(cores) + " cores)");
     if (backend == "serial") {
         if (threads > 1)
             throw ConfigError("--threads " + std::to_string(threads) + ": the serial backend runs one thread");

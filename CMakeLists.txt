@@ -11,6 +11,7 @@ endif()
 
 option(PARTICLES_WITH_TBB "oneTBB backend" ON)
 option(PARTICLES_WITH_OPENMP "OpenMP backend" ON)
+option(PARTICLES_WITH_STD_THREADS "a plain std::thread pool backend ('threads'), for ThreadSanitizer builds" OFF)
 option(PARTICLES_WITH_RENDER "OSMesa renderer" ON)
 option(PARTICLES_VALIDATE "check the stripe invariant and other internal contracts at run time" OFF)
 option(PARTICLES_FORCE_SERIAL "run every executor's tasks inline, in order (debugging)" OFF)

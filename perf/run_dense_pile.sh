@@ -12,7 +12,7 @@
 # Results go to perf/results/<host>/ as CSV, with this command line.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build/release}
+build=$(cd "${1:-$root/build/release}" && pwd)
 [ $# -gt 0 ] && shift
 threads=1,2
 repeats=5
@@ -29,14 +29,19 @@ cache=$build/perf
 mkdir -p "$cache"
 scenes=$root/perf/scenes
 
-if [ ! -f "$cache/dense_pile_settled.h5" ]; then
-  "$bin" run "$scenes/dense_pile.toml" --steps 60000 --every 10000 -q -o "$cache/dense_pile_fall.h5"
-  "$bin" run "$scenes/dense_pile_settled.toml" --set particles.file="$cache/dense_pile_fall.h5" \
-    --set drag.coefficient=2 --steps 15000 --every 5000 -q -o "$cache/dense_pile_drag1.h5"
-  "$bin" run "$scenes/dense_pile_settled.toml" --set particles.file="$cache/dense_pile_drag1.h5" \
-    --set drag.coefficient=5 --steps 20000 --every 5000 -q -o "$cache/dense_pile_settled.h5.tmp"
-  mv "$cache/dense_pile_settled.h5.tmp" "$cache/dense_pile_settled.h5"
-fi
+# Each phase is written under a temporary name and renamed when complete, so an interrupted
+# preparation restarts at the phase it was in.
+phase() { # output, then the run's arguments
+  local out=$1; shift
+  [ -f "$out" ] && return 0
+  "$bin" run "$@" -q -o "$out.tmp"
+  mv "$out.tmp" "$out"
+}
+phase "$cache/dense_pile_fall.h5" "$scenes/dense_pile.toml" --steps 60000 --every 10000
+phase "$cache/dense_pile_drag1.h5" "$scenes/dense_pile_settled.toml" --set particles.file="$cache/dense_pile_fall.h5" \
+  --set drag.coefficient=2 --steps 15000 --every 5000
+phase "$cache/dense_pile_settled.h5" "$scenes/dense_pile_settled.toml" --set particles.file="$cache/dense_pile_drag1.h5" \
+  --set drag.coefficient=5 --steps 20000 --every 5000
 
 host=$(hostname -s 2>/dev/null || echo machine)
 cores=$(nproc)

@@ -35,7 +35,8 @@ TEST(Executor, SerialIsAlwaysAvailableAndListedLast) {
     const auto names = availableBackends();
     ASSERT_FALSE(names.empty());
     EXPECT_EQ(names.back(), "serial");
-    for (const auto& name : names) EXPECT_TRUE(name == "serial" || name == "openmp" || name == "tbb") << name;
+    for (const auto& name : names)
+        EXPECT_TRUE(name == "serial" || name == "openmp" || name == "tbb" || name == "threads") << name;
 }
 
 TEST(Executor, EveryTaskRunsExactlyOnce) {

@@ -15,6 +15,9 @@ std::vector<std::string> availableBackends() {
 #ifdef PARTICLES_HAVE_OPENMP
     names.emplace_back("openmp");
 #endif
+#ifdef PARTICLES_HAVE_STD_THREADS
+    names.emplace_back("threads");
+#endif
     names.emplace_back("serial");
     return names;
 }
@@ -38,6 +41,9 @@ std::unique_ptr<Executor> makeExecutor(std::string_view backend, int threads) {
 #endif
 #ifdef PARTICLES_HAVE_OPENMP
     if (backend == "openmp") return detail::makeOpenMpExecutor(threads);
+#endif
+#ifdef PARTICLES_HAVE_STD_THREADS
+    if (backend == "threads") return detail::makeStdThreadExecutor(threads);
 #endif
     std::string list;
     for (const auto& name : availableBackends()) list += (list.empty() ? "" : ", ") + name;

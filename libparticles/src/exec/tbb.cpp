@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 #include "exec/backends.hpp"
@@ -31,10 +32,15 @@ public:
             return;
         }
         m_arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<int>(0, task_count, 1),
-                              [&](const tbb::blocked_range<int>& r) {
-                                  for (int i = r.begin(); i != r.end(); ++i) fn(i);
-                              });
+            // Tasks are already coarse (stripes, 4096-particle chunks): one TBB task each. The
+            // simple partitioner also avoids auto_partitioner's steal flag, which libtbb
+            // synchronises out of ThreadSanitizer's sight (a false race report).
+            tbb::parallel_for(
+                tbb::blocked_range<int>(0, task_count, 1),
+                [&](const tbb::blocked_range<int>& r) {
+                    for (int i = r.begin(); i != r.end(); ++i) fn(i);
+                },
+                tbb::simple_partitioner());
         });
 #endif
     }

@@ -1,0 +1,193 @@
+#include "sweep/sweep_worker.hpp"
+
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <new>
+
+#include <fmt/core.h>
+
+#include "engine_setup.hpp"
+#include "particles/h5md.hpp"
+#include "sweep/run_record.hpp"
+#include "terminal.hpp"
+
+namespace particles::app::sweep {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// End-of-run metrics from the state (run_record.hpp lists their meaning).
+void finalMetrics(const Simulation& sim, const Observables& first, double peak_overlap, double wall,
+                  std::int64_t steps_done, RunRecord& record) {
+    Snapshot snapshot;
+    sim.snapshot(snapshot);
+    const ParticleConstants constants = sim.constants();
+    const Observables& o = snapshot.observables;
+    const std::size_t n = sim.particleCount();
+    double top = -INFINITY, mass_y = 0.0, mass = 0.0, max_speed2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double y = snapshot.position[2 * i + 1];
+        top = std::max(top, y + constants.radius[i]);
+        mass_y += constants.mass[i] * y;
+        mass += constants.mass[i];
+        const double vx = snapshot.velocity[2 * i], vy = snapshot.velocity[2 * i + 1];
+        max_speed2 = std::max(max_speed2, vx * vx + vy * vy);
+    }
+    auto& m = record.metrics;
+    m["sim_time"] = numberText(sim.time());
+    m["kinetic_energy"] = numberText(o.kinetic_energy);
+    m["potential_energy"] = numberText(o.potential_energy);
+    m["total_energy"] = numberText(o.total_energy);
+    if (first.total_energy != 0.0)
+        m["energy_drift"] = numberText((o.total_energy - first.total_energy) / std::fabs(first.total_energy));
+    m["max_overlap"] = numberText(o.max_overlap);
+    m["peak_overlap"] = numberText(std::max(peak_overlap, o.max_overlap));
+    m["contact_count"] = numberText(static_cast<std::int64_t>(o.contact_count));
+    if (n > 0) {
+        m["top_height"] = numberText(top);
+        m["com_height"] = numberText(mass > 0 ? mass_y / mass : 0.0);
+        m["max_speed"] = numberText(std::sqrt(max_speed2));
+    }
+    m["wall_s"] = numberText(wall);
+    if (wall > 0)
+        m["particle_steps_per_s"] = numberText(static_cast<double>(n) * static_cast<double>(steps_done) / wall);
+}
+
+std::string oneLine(std::string text) {
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    return text;
+}
+
+} // namespace
+
+int runWorker(const WorkerArgs& args) {
+    // A sweep killed without the chance to stop its runs (SIGKILL, a crash) must not leave them
+    // running on: they would race a --resume that redoes them.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (args.parent != 0 && ::getppid() != static_cast<pid_t>(args.parent)) return 128 + SIGTERM;
+    installStopHandlers();
+
+    const fs::path dir(args.run_dir);
+    const std::string metrics_path = (dir / "metrics.json").string();
+    RunRecord record;
+    record.run = dir.filename().string();
+    record.backend = args.backend;
+    record.threads = args.threads;
+    const auto fail = [&](const char* status, int code, const std::string& message) {
+        record.status = status;
+        record.exit_code = code;
+        record.message = oneLine(message);
+        fmt::print(stderr, "particles sweep: run {}: {}: {}\n", record.run, status, record.message);
+        writeRecord(metrics_path, record);
+        return code;
+    };
+
+    std::unique_ptr<Executor> executor;
+    std::unique_ptr<Simulation> sim;
+    Scene scene;
+    try {
+        scene = loadScene((dir / "scene.toml").string());
+        executor = makeExecutor(args.backend, args.threads);
+        SimulationOptions options;
+        options.force_dt = args.force;
+        options.reorder_every = args.reorder_every;
+        options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
+        std::vector<std::string> warnings;
+        sim = Simulation::create(scene, *executor, options, &warnings);
+        printWarnings(warnings);
+    } catch (const ConfigError& e) {
+        return fail("error", 2, e.what());
+    } catch (const std::bad_alloc&) {
+        return fail("error", 1, "out of memory");
+    } catch (const std::exception& e) {
+        return fail("error", 1, e.what());
+    }
+
+    const std::int64_t total_steps = scene.time.steps;
+    const std::int64_t every = std::max<std::int64_t>(scene.output.every, 1);
+    const std::size_t n = sim->particleCount();
+    record.metrics["particles"] = numberText(static_cast<std::int64_t>(n));
+
+    std::unique_ptr<H5mdWriter> writer;
+    Snapshot snapshot;
+    Checkpoint checkpoint;
+    std::int64_t last_frame_step = sim->step();
+    const auto writeFrame = [&] {
+        sim->snapshot(snapshot);
+        writer->writeFrame(snapshot);
+        sim->checkpoint(checkpoint);
+        writer->writeCheckpoint(checkpoint);
+        last_frame_step = sim->step();
+    };
+
+    const auto start = std::chrono::steady_clock::now();
+    const Observables first = sim->observables();
+    double peak_overlap = first.max_overlap;
+    try {
+        if (args.trajectory) {
+            RunParameters parameters;
+            parameters.scene_toml = sceneToToml(scene);
+            parameters.backend = std::string(executor->name());
+            parameters.threads = executor->concurrency();
+            parameters.dt = sim->dt();
+            parameters.box = scene.world_size;
+            writer = H5mdWriter::create((dir / "trajectory.h5").string(), parameters, sim->constants());
+            writeFrame();
+        }
+        while (sim->step() < total_steps && !stopRequested()) {
+            const std::int64_t next_frame = (sim->step() / every + 1) * every;
+            sim->advance(std::min({total_steps, next_frame, sim->step() + 256}) - sim->step());
+            if (sim->step() % every == 0) {
+                peak_overlap = std::max(peak_overlap, sim->observables().max_overlap);
+                if (writer) writeFrame();
+            }
+        }
+        if (writer && sim->step() != last_frame_step) writeFrame();
+        if (writer) writer->close();
+    } catch (const SimulationError& e) {
+        record.metrics["steps"] = numberText(e.step());
+        record.metrics["unstable_step"] = numberText(e.step());
+        record.metrics["unstable_particle"] = numberText(e.particleId());
+        if (writer) {
+            try {
+                // The trajectory ends with the last good state, as `particles run` leaves it.
+                sim->restore(checkpoint);
+                sim->advance(e.step() - 1 - sim->step());
+                if (sim->step() > last_frame_step) writeFrame();
+                writer->close();
+            } catch (const std::exception&) {
+                // The record below says what matters; the trajectory stays as far as it got.
+            }
+        }
+        return fail("unstable", 3, e.what());
+    } catch (const ConfigError& e) {
+        return fail("error", 2, e.what());
+    } catch (const std::bad_alloc&) {
+        return fail("error", 1, "out of memory");
+    } catch (const std::exception& e) {
+        return fail("error", 1, e.what());
+    }
+    if (stopRequested()) {
+        fmt::print(stderr, "particles sweep: run {}: stopped by signal {} at step {}\n", record.run, stopSignal(),
+                   sim->step());
+        return 128 + stopSignal();
+    }
+
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    record.metrics["steps"] = numberText(sim->step());
+    finalMetrics(*sim, first, peak_overlap, wall, sim->step(), record);
+    record.status = "ok";
+    record.exit_code = 0;
+    fmt::print("particles sweep: run {}: ok, {} particles, {} steps, {:.3f} s\n", record.run, n, sim->step(), wall);
+    writeRecord(metrics_path, record);
+    return 0;
+}
+
+} // namespace particles::app::sweep

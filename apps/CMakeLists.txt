@@ -5,7 +5,19 @@ add_executable(particles
   terminal.cpp
   render_command.cpp
   sweep_command.cpp
+  sweep/sweep_plan.cpp
+  sweep/run_record.cpp
+  sweep/sweep_worker.cpp
+  sweep/child_process.cpp
   scale_command.cpp
+  scale/scaling_model.cpp
+  scale/scale_runner.cpp
+  scale/machine_info.cpp
 )
 target_include_directories(particles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(particles PRIVATE particles::core particles::h5md CLI11::CLI11 fmt::fmt)
+# `render` needs particles::render (OSMesa); with PARTICLES_WITH_RENDER=OFF the command is absent.
+if(TARGET particles::render)
+  target_link_libraries(particles PRIVATE particles::render)
+  target_compile_definitions(particles PRIVATE PARTICLES_HAVE_RENDER=1)
+endif()

@@ -44,3 +44,55 @@ add_library(particles::h5md ALIAS particles_h5md)
 target_include_directories(particles_h5md PUBLIC include PRIVATE src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(particles_h5md PUBLIC particles_core PRIVATE ${HDF5_C_LIBRARIES})
 target_compile_definitions(particles_h5md PRIVATE ${HDF5_DEFINITIONS})
+
+# particles::render — offline frames (OpenGL 3.3 core in an OSMesa context), PNG and ffmpeg
+# output, and the trajectory frames `render --from` reads (HDF5, through particles::h5md's
+# internal helpers in src/io). The core links none of it.
+if(PARTICLES_WITH_RENDER)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+  endif()
+  if(NOT OSMESA_FOUND)
+    find_path(OSMESA_INCLUDE_DIR GL/osmesa.h)
+    find_library(OSMESA_LIBRARY OSMesa)
+    if(NOT OSMESA_INCLUDE_DIR OR NOT OSMESA_LIBRARY)
+      message(FATAL_ERROR "PARTICLES_WITH_RENDER needs OSMesa (Debian: libosmesa6-dev); "
+                          "or configure with -DPARTICLES_WITH_RENDER=OFF")
+    endif()
+  endif()
+  find_path(PARTICLES_GLCOREARB_DIR GL/glcorearb.h HINTS ${OSMESA_INCLUDE_DIRS} ${OSMESA_INCLUDE_DIR})
+  if(NOT PARTICLES_GLCOREARB_DIR)
+    message(FATAL_ERROR "PARTICLES_WITH_RENDER needs GL/glcorearb.h (Debian: libgl-dev)")
+  endif()
+  find_package(ZLIB REQUIRED)
+  find_package(Threads REQUIRED)
+
+  add_library(particles_render STATIC
+    src/render/colormap.cpp
+    src/render/disk_layout.cpp
+    src/render/frame_renderer.cpp
+    src/render/frame_sinks.cpp
+    src/render/gl_functions.cpp
+    src/render/legend.cpp
+    src/render/osmesa_context.cpp
+    src/render/output_file.cpp
+    src/render/png_writer.cpp
+    src/render/render_geometry.cpp
+    src/render/trajectory_reader.cpp
+  )
+  add_library(particles::render ALIAS particles_render)
+  target_include_directories(particles_render
+    PUBLIC include
+    PRIVATE src ${PARTICLES_GLCOREARB_DIR} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(particles_render
+    PUBLIC particles_core
+    PRIVATE ZLIB::ZLIB Threads::Threads ${HDF5_C_LIBRARIES})
+  target_compile_definitions(particles_render PRIVATE ${HDF5_DEFINITIONS})
+  if(OSMESA_FOUND)
+    target_link_libraries(particles_render PRIVATE PkgConfig::OSMESA)
+  else()
+    target_include_directories(particles_render PRIVATE ${OSMESA_INCLUDE_DIR})
+    target_link_libraries(particles_render PRIVATE ${OSMESA_LIBRARY})
+  endif()
+endif()

@@ -1,0 +1,265 @@
+#pragma once
+/// Offline rendering (target particles::render): speed-coloured frames drawn by OpenGL 3.3 core
+/// in an offscreen context (OSMesa, llvmpipe: no display, no GPU), written as PNG files or piped
+/// to ffmpeg as an H.264 MP4. The core does not link it; it takes the engine's read-only
+/// Snapshot, as the H5MD writer does.
+///
+/// Frame geometry (FrameMapping)
+///   The world [0, W] × [0, H] (y up) is scaled by s = min(width / W, height / H), so the aspect
+///   ratio is kept, and centred; the bands left over are the letterbox colour. Image pixels are
+///   addressed (column, row) with row 0 at the top: world (x, y) falls at pixel coordinates
+///   (ox + s·x, oy + s·(H − y)), pixel (i, j) covering [i, i+1) × [j, j+1). A disk covers the
+///   pixels whose centre lies within its radius (at least kMinDiskRadiusPx, so that no disk
+///   vanishes between pixel centres).
+///
+/// Colours
+///   Each disk has the colour map's colour for speed / max_speed (clamped to [0, 1]), exactly:
+///   the map is sampled into 8-bit colours on the CPU and the GPU only copies them. Where two
+///   disks overlap, either may show (they overlap by a contact's δ, a fraction of a pixel).
+///
+/// Threading: a FrameRenderer owns a GL context current on the thread that created it; use it
+/// from that thread only. The writers (PNG sequence, ffmpeg) encode on a thread of their own.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "particles/scene.hpp"
+#include "particles/simulation.hpp"
+
+namespace particles {
+
+struct Rgba8 {
+    std::uint8_t r = 0, g = 0, b = 0, a = 255;
+    friend bool operator==(const Rgba8&, const Rgba8&) = default;
+};
+
+/// The fixed colours of a frame (opaque).
+inline constexpr Rgba8 kBackgroundColour{18, 20, 28, 255};  ///< inside the world, between disks
+inline constexpr Rgba8 kLetterboxColour{0, 0, 0, 255};      ///< outside the world
+inline constexpr Rgba8 kOutlineColour{10, 10, 12, 255};     ///< `outlines`: the disk's rim
+inline constexpr Rgba8 kGridColour{110, 110, 120, 255};     ///< `grid`: cell lines
+inline constexpr Rgba8 kContactColour{255, 255, 255, 255};  ///< `contacts`: centre to centre
+inline constexpr Rgba8 kAttractorColour{255, 0, 255, 255};  ///< the attractor's circle and centre
+
+/// Smallest drawn disk radius (unit: px): √2/2, so a disk covers at least the pixel its centre
+/// falls in.
+inline constexpr double kMinDiskRadiusPx = 0.7072;
+/// Width of an outline, measured inward from the disk's edge (unit: px).
+inline constexpr double kOutlineWidthPx = 1.0;
+
+/// A colour map: speed fraction in [0, 1] → colour, sampled into kSamples 8-bit entries.
+class Colormap {
+public:
+    static constexpr int kSamples = 1024;
+    /// "heat" (the seed's blue → green → yellow → red, linear between equally spaced stops) or
+    /// "viridis" (perceptually uniform; matplotlib's, CC0). Throws ConfigError for another name.
+    static const Colormap& byName(std::string_view name);
+    static std::vector<std::string> names();
+
+    const std::string& name() const { return m_name; }
+    /// The colour for `fraction` (clamped to [0, 1]; NaN counts as 0): the nearest sample.
+    Rgba8 at(double fraction) const;
+    /// The map's colour for a speed on the scale [0, max_speed].
+    Rgba8 forSpeed(double speed, double max_speed) const { return at(speed / max_speed); }
+
+    /// Sample index of `fraction` (what at() looks up): round(fraction · (kSamples − 1)),
+    /// clamped. Inline: the renderer calls it once per disk and frame.
+    static int sampleIndex(double fraction) {
+        // NaN first: an ordered comparison with NaN raises FE_INVALID (a trap in the tests).
+        if (std::isnan(fraction) || fraction <= 0.0) return 0;
+        if (fraction >= 1.0) return kSamples - 1;
+        return static_cast<int>(fraction * (kSamples - 1) + 0.5);
+    }
+    const std::array<Rgba8, kSamples>& samples() const { return m_samples; }
+
+    Colormap(std::string name, const std::vector<std::array<double, 4>>& stops); ///< stops: t, r, g, b in [0, 1]
+
+private:
+    std::string m_name;
+    std::array<Rgba8, kSamples> m_samples{};
+};
+
+/// World → image pixel mapping (see the file comment).
+struct FrameMapping {
+    double scale = 1.0;        ///< pixels per world unit
+    double offset_x = 0.0;     ///< pixel x of world x = 0
+    double offset_y = 0.0;     ///< pixel y (down) of world y = world height
+    double world_height = 0.0;
+    int width = 0, height = 0; ///< image size (unit: px)
+    /// The world's rectangle in whole pixels: columns [x0, x1), rows [y0, y1).
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+
+    static FrameMapping fit(std::array<double, 2> world_size, int width, int height);
+    double pixelX(double x) const { return offset_x + scale * x; }
+    double pixelY(double y) const { return offset_y + scale * (world_height - y); }
+};
+
+/// An RGBA image, 8 bits per channel, rows from the top, no padding.
+struct Image {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgba;
+
+    void resize(int w, int h);
+    Rgba8 at(int x, int y) const;
+    void set(int x, int y, Rgba8 c);
+};
+
+/// How disks reach the frame buffer (see osmesa's notes in the README, "particles render").
+enum class DiskMethod {
+    Auto,    ///< Binned when the disks are many for the frame, or too big for a point sprite
+    Points,  ///< one GL_POINTS sprite per disk, sorted by screen tile; circle by discard
+    Binned,  ///< disks counting-sorted into screen cells on the CPU; one full-screen pass
+};
+const char* toString(DiskMethod method);
+/// "auto", "points", "binned"; throws ConfigError otherwise.
+DiskMethod diskMethodFromString(std::string_view name);
+
+struct RenderOptions {
+    int width = 1280;                 ///< (unit: px) 1…16384
+    int height = 720;
+    std::string colormap = "heat";
+    double max_speed = 1.0;           ///< top of the colour scale (unit: m/s), > 0
+    bool grid = false;                ///< the engine's hash-grid cell lines
+    bool outlines = false;            ///< each disk's rim in kOutlineColour
+    bool contacts = false;            ///< a line between the centres of touching disks
+    bool legend = true;               ///< colour bar with speed ticks, and the time (frames ≥ 128 × 96)
+    DiskMethod method = DiskMethod::Auto;
+};
+
+/// What stays the same from frame to frame.
+struct RenderSubject {
+    std::array<double, 2> world_size{0.0, 0.0};
+    std::vector<double> radius;       ///< per particle, id order (unit: m)
+    AttractorSettings attractor;      ///< drawn when enabled: circle of its radius at p(t)
+};
+
+/// The engine's hash grid (HashGrid::configure): cells of side ≥ 2·r_max, at most
+/// max(4N, 1024) of them, whole cells filling the world.
+struct GridGeometry {
+    int cells_x = 0, cells_y = 0;
+    double cell_x = 0.0, cell_y = 0.0; ///< (unit: m)
+    static GridGeometry ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius);
+};
+
+/// Time spent in the last render() call (unit: s).
+struct RenderTimes {
+    double prepare = 0.0;  ///< CPU: colours, pixel positions, sort or binning, overlays' geometry
+    double draw = 0.0;     ///< GL: upload, draw calls, rasterisation and readback
+    double legend = 0.0;   ///< CPU: colour bar and time drawn into the read-back image
+};
+
+class FrameRenderer {
+public:
+    /// Creates the offscreen context (OSMesa core profile 3.3) and the GL objects. Throws
+    /// ConfigError for bad options, IoError when no context can be made.
+    static std::unique_ptr<FrameRenderer> create(const RenderOptions& options, RenderSubject subject);
+    virtual ~FrameRenderer() = default;
+
+    /// Draws one frame (positions and velocities of `snapshot`, id order) into `out`.
+    virtual void render(const Snapshot& snapshot, Image& out) = 0;
+
+    /// The method in use (Auto resolved at creation).
+    virtual DiskMethod method() const = 0;
+    virtual const FrameMapping& mapping() const = 0;
+    virtual const RenderTimes& times() const = 0;
+    /// GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6".
+    virtual std::string glDescription() const = 0;
+};
+
+/// The scale "auto" settles on: the 99th percentile of speed over the frames given (`particles
+/// render` gives the first tenth of its frames, at least kAutoScaleFrames), rounded up to 1, 2, 2.5 or 5 × 10^k; the fastest disk when
+/// that is 0; 1 m/s when nothing moves at all.
+class SpeedScale {
+public:
+    static constexpr int kAutoScaleFrames = 20;
+    void add(const Snapshot& snapshot);
+    double value() const;
+    int frames() const { return m_frames; }
+
+private:
+    double m_p99 = 0.0, m_max = 0.0;
+    int m_frames = 0;
+};
+/// Smallest of 1, 2, 2.5, 5 × 10^k that is ≥ value (value > 0).
+double niceCeil(double value);
+
+/// The attractor's position at time t: linear between keyframes, held before the first and
+/// after the last (as the engine moves it).
+std::array<double, 2> attractorPosition(const AttractorSettings& attractor, double time);
+
+// --- output --------------------------------------------------------------------------------
+
+/// Writes `image` as an 8-bit RGB PNG (zlib `level` 0…9), through a temporary file in the same
+/// folder renamed at the end: `path` is whole or absent. Throws IoError.
+void writePng(const std::string& path, const Image& image, int level = 6);
+
+/// Where frames go: PNG files or an ffmpeg pipe. Nothing appears under the final name before
+/// finish(); abort() (and the destructor of an unfinished sink) removes what was written.
+class FrameSink {
+public:
+    virtual ~FrameSink() = default;
+    /// Queues a copy of the frame; the encoding runs on the sink's thread while the caller goes
+    /// on. Throws IoError when an earlier frame failed (ffmpeg gone, disk full).
+    virtual void write(const Image& frame) = 0;
+    /// Waits for the queued frames, closes, moves the output to its final name. Throws IoError.
+    virtual void finish() = 0;
+    virtual void abort() noexcept = 0;
+    virtual std::int64_t framesWritten() const = 0;
+    /// Seconds write() spent waiting for the encoder (the encoder is the bottleneck when large).
+    virtual double waitSeconds() const = 0;
+};
+
+struct VideoOptions {
+    std::string path;                 ///< final file (.mp4)
+    int width = 0, height = 0;        ///< even (yuv420p)
+    double fps = 30.0;
+    int crf = 20;                     ///< x264 quality (lower is better, 18–28 sensible)
+    std::string preset = "veryfast";  ///< x264 speed/size trade-off
+    std::string ffmpeg = "ffmpeg";    ///< program, looked up on PATH unless it holds a '/'
+};
+/// Starts ffmpeg (raw RGBA on its stdin → H.264 yuv420p MP4 in a temporary file). Throws
+/// ConfigError for an odd size, IoError when ffmpeg is not found or cannot start.
+std::unique_ptr<FrameSink> openVideo(const VideoOptions& options);
+
+/// PNG files DIR/frame_000000.png, … (created, with the folder, as frames come; each file
+/// appears whole). `level` as writePng.
+std::unique_ptr<FrameSink> openPngSequence(const std::string& directory, int level = 1);
+/// The file name of frame `index` in a PNG sequence.
+std::string pngSequenceName(std::int64_t index);
+
+/// Full path of `program` found on PATH (or `program` itself when it holds a '/' and is
+/// executable); empty when there is none.
+std::string findProgram(const std::string& program);
+
+// --- input ---------------------------------------------------------------------------------
+
+/// Frames of an H5MD trajectory (`render --from`): /particles/all (or the first group) with
+/// position [frames, N, 2] and its step and time, velocity when stored (else every disk is at
+/// rest), radius [N] (required), box/edges; /parameters/scene when written by `particles run`.
+/// HDF5 is read here, in particles::render, through particles::h5md's internal helpers.
+class TrajectoryReader {
+public:
+    /// Throws IoError: missing file, not HDF5, not H5MD, or no radius.
+    static std::unique_ptr<TrajectoryReader> open(const std::string& path);
+    virtual ~TrajectoryReader() = default;
+
+    virtual std::int64_t frameCount() const = 0;
+    virtual std::int64_t step(std::int64_t frame) const = 0;
+    virtual double time(std::int64_t frame) const = 0;
+    virtual std::size_t particleCount() const = 0;
+    virtual bool hasVelocity() const = 0;
+    virtual const std::vector<double>& radius() const = 0;
+    virtual std::array<double, 2> box() const = 0;
+    /// The resolved scene stored by `particles run` (empty when absent).
+    virtual const std::string& sceneToml() const = 0;
+    /// Reads frame `frame` (positions, velocities; observables left at zero). Throws IoError.
+    virtual void read(std::int64_t frame, Snapshot& out) const = 0;
+};
+
+} // namespace particles

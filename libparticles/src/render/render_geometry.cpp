@@ -1,0 +1,126 @@
+// The plain-value parts of particles/render.hpp: frame mapping, images, the engine's grid
+// geometry, the automatic speed scale, method names.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "particles/errors.hpp"
+#include "particles/render.hpp"
+
+namespace particles {
+
+FrameMapping FrameMapping::fit(std::array<double, 2> world_size, int width, int height) {
+    if (!(world_size[0] > 0.0) || !(world_size[1] > 0.0))
+        throw ConfigError("render: the world size must be > 0");
+    FrameMapping m;
+    m.width = width;
+    m.height = height;
+    m.world_height = world_size[1];
+    m.scale = std::min(width / world_size[0], height / world_size[1]);
+    // Whole-pixel offsets: the world's edges fall on pixel edges along the axis that fills the
+    // frame, and the letterbox bands are whole columns or rows.
+    const double span_x = m.scale * world_size[0], span_y = m.scale * world_size[1];
+    m.offset_x = std::floor((width - span_x) / 2.0 + 0.5);
+    m.offset_y = std::floor((height - span_y) / 2.0 + 0.5);
+    m.x0 = static_cast<int>(m.offset_x);
+    m.y0 = static_cast<int>(m.offset_y);
+    m.x1 = std::clamp(static_cast<int>(std::lround(m.offset_x + span_x)), m.x0, width);
+    m.y1 = std::clamp(static_cast<int>(std::lround(m.offset_y + span_y)), m.y0, height);
+    return m;
+}
+
+void Image::resize(int w, int h) {
+    width = w;
+    height = h;
+    rgba.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+}
+
+Rgba8 Image::at(int x, int y) const {
+    const std::uint8_t* p = &rgba[(static_cast<std::size_t>(y) * width + x) * 4];
+    return Rgba8{p[0], p[1], p[2], p[3]};
+}
+
+void Image::set(int x, int y, Rgba8 c) {
+    std::uint8_t* p = &rgba[(static_cast<std::size_t>(y) * width + x) * 4];
+    p[0] = c.r;
+    p[1] = c.g;
+    p[2] = c.b;
+    p[3] = c.a;
+}
+
+const char* toString(DiskMethod method) {
+    switch (method) {
+    case DiskMethod::Auto: return "auto";
+    case DiskMethod::Points: return "points";
+    case DiskMethod::Binned: return "binned";
+    }
+    return "?";
+}
+
+DiskMethod diskMethodFromString(std::string_view name) {
+    if (name == "auto") return DiskMethod::Auto;
+    if (name == "points") return DiskMethod::Points;
+    if (name == "binned") return DiskMethod::Binned;
+    throw ConfigError("--method " + std::string(name) + ": expected auto, points or binned");
+}
+
+GridGeometry GridGeometry::ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius) {
+    // The same arithmetic as detail::HashGrid::configure() with the contact range 2·r_max and
+    // max(4N, 1024) cells, as Simulation builds it.
+    double r_max = 0.0;
+    for (double r : radius) r_max = std::max(r_max, r);
+    const double width = world_size[0], height = world_size[1];
+    const std::size_t max_cells = std::max<std::size_t>(4 * radius.size(), 1024);
+    double cell = 2.0 * r_max;
+    if (!(cell > 0.0) || width * height / (cell * cell) > static_cast<double>(max_cells))
+        cell = std::sqrt(width * height / static_cast<double>(max_cells));
+    GridGeometry g;
+    g.cells_x = std::max(1, static_cast<int>(std::floor(width / cell)));
+    g.cells_y = std::max(1, static_cast<int>(std::floor(height / cell)));
+    g.cell_x = width / g.cells_x;
+    g.cell_y = height / g.cells_y;
+    return g;
+}
+
+void SpeedScale::add(const Snapshot& snapshot) {
+    const std::size_t n = snapshot.velocity.size() / 2;
+    if (n == 0) return;
+    std::vector<double> speed(n);
+    for (std::size_t i = 0; i < n; ++i) speed[i] = std::hypot(snapshot.velocity[2 * i], snapshot.velocity[2 * i + 1]);
+    const auto top = std::max_element(speed.begin(), speed.end());
+    m_max = std::max(m_max, *top);
+    const auto k = static_cast<std::ptrdiff_t>(std::floor(0.99 * static_cast<double>(n - 1)));
+    std::nth_element(speed.begin(), speed.begin() + k, speed.end());
+    m_p99 = std::max(m_p99, speed[static_cast<std::size_t>(k)]);
+    ++m_frames;
+}
+
+double SpeedScale::value() const {
+    const double v = m_p99 > 0.0 ? m_p99 : m_max;
+    if (!(v > 0.0) || !std::isfinite(v)) return 1.0;
+    return niceCeil(v);
+}
+
+double niceCeil(double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) return 1.0;
+    const double base = std::pow(10.0, std::floor(std::log10(value)));
+    for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+        if (m * base >= value * (1.0 - 1e-12)) return m * base;
+    return 10.0 * base;
+}
+
+std::array<double, 2> attractorPosition(const AttractorSettings& attractor, double time) {
+    const auto& path = attractor.path;
+    if (path.empty()) return {0.0, 0.0};
+    if (time <= path.front()[0]) return {path.front()[1], path.front()[2]};
+    for (std::size_t k = 1; k < path.size(); ++k) {
+        if (time <= path[k][0]) {
+            const double u = (time - path[k - 1][0]) / (path[k][0] - path[k - 1][0]);
+            return {path[k - 1][1] + u * (path[k][1] - path[k - 1][1]), path[k - 1][2] + u * (path[k][2] - path[k - 1][2])};
+        }
+    }
+    return {path.back()[1], path.back()[2]};
+}
+
+} // namespace particles

@@ -1,0 +1,362 @@
+// The OSMesa renderer, read back pixel by pixel: colours at disk centres, disk size against the
+// world-to-frame scale, y up and the aspect ratio kept, background and letterbox, the outline /
+// grid / contact / attractor overlays, the legend. Every case runs with both disk methods (point
+// sprites and the binned full-screen pass), which must agree.
+//
+// Frames are small (≤ 320 × 240) and disks few, so the suite stays fast on two cores; most of
+// the time is llvmpipe compiling each shader once per renderer.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <ostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "particles/errors.hpp"
+#include "particles/render.hpp"
+
+namespace particles {
+// Test names and messages print "points" / "binned" instead of the enum's bytes.
+inline void PrintTo(DiskMethod method, std::ostream* os) { *os << toString(method); }
+} // namespace particles
+
+namespace particles::test {
+namespace {
+
+struct Disk {
+    double x, y, r;       ///< world units
+    double vx = 0.0, vy = 0.0;
+};
+
+struct Frame {
+    RenderSubject subject;
+    Snapshot snapshot;
+};
+
+Frame makeFrame(std::array<double, 2> world, const std::vector<Disk>& disks, double time = 0.0) {
+    Frame f;
+    f.subject.world_size = world;
+    f.snapshot.time = time;
+    for (const auto& d : disks) {
+        f.subject.radius.push_back(d.r);
+        f.snapshot.position.insert(f.snapshot.position.end(), {d.x, d.y});
+        f.snapshot.velocity.insert(f.snapshot.velocity.end(), {d.vx, d.vy});
+    }
+    return f;
+}
+
+RenderOptions options(int width, int height, DiskMethod method) {
+    RenderOptions o;
+    o.width = width;
+    o.height = height;
+    o.max_speed = 1.0;
+    o.legend = false;
+    o.method = method;
+    return o;
+}
+
+Image renderOnce(const RenderOptions& o, const Frame& f, FrameMapping* mapping = nullptr) {
+    auto renderer = FrameRenderer::create(o, f.subject);
+    Image image;
+    renderer->render(f.snapshot, image);
+    if (mapping) *mapping = renderer->mapping();
+    EXPECT_EQ(renderer->method(), o.method == DiskMethod::Auto ? renderer->method() : o.method);
+    return image;
+}
+
+/// The pixel holding world point (x, y).
+std::array<int, 2> pixelOf(const FrameMapping& m, double x, double y) {
+    return {static_cast<int>(std::floor(m.pixelX(x))), static_cast<int>(std::floor(m.pixelY(y)))};
+}
+
+std::string str(Rgba8 c) {
+    return "(" + std::to_string(c.r) + ", " + std::to_string(c.g) + ", " + std::to_string(c.b) + ", " + std::to_string(c.a) + ")";
+}
+
+#define EXPECT_PIXEL(image, x, y, colour) \
+    EXPECT_EQ(str((image).at((x), (y))), str(colour)) << "at pixel (" << (x) << ", " << (y) << ")"
+
+class Renderer : public ::testing::TestWithParam<DiskMethod> {};
+
+INSTANTIATE_TEST_SUITE_P(Methods, Renderer, ::testing::Values(DiskMethod::Points, DiskMethod::Binned),
+                         [](const auto& info) { return std::string(toString(info.param)); });
+
+TEST_P(Renderer, CentresHaveTheColourOfTheirSpeed) {
+    // 200 × 100 world units into 200 × 100 pixels: scale 1; radii 6 px.
+    const std::vector<Disk> disks = {{20.0, 50.0, 6.0, 0.0, 0.0},   {50.0, 50.0, 6.0, 0.3, 0.4},  {80.0, 50.0, 6.0, 0.0, -0.9},
+                                     {110.0, 50.0, 6.0, 1.0, 0.0}, {140.0, 50.0, 6.0, 2.0, 2.0}, {170.0, 50.0, 6.0, 0.05, 0.0}};
+    for (const char* name : {"heat", "viridis"}) {
+        RenderOptions o = options(200, 100, GetParam());
+        o.colormap = name;
+        FrameMapping m;
+        const Image image = renderOnce(o, makeFrame({200.0, 100.0}, disks), &m);
+        const Colormap& map = Colormap::byName(name);
+        for (const auto& d : disks) {
+            const auto p = pixelOf(m, d.x, d.y);
+            EXPECT_PIXEL(image, p[0], p[1], map.at(std::hypot(d.vx, d.vy) / o.max_speed)) << name;
+        }
+        // Far from every disk: the background; faster than max_speed: the top colour.
+        EXPECT_PIXEL(image, 100, 10, kBackgroundColour);
+        EXPECT_PIXEL(image, 100, 90, kBackgroundColour);
+        EXPECT_PIXEL(image, 140, 50, map.at(1.0));
+    }
+}
+
+TEST_P(Renderer, DiskSizeInPixelsFollowsTheWorldToFrameScale) {
+    // World 100 × 50 into 200 × 100: scale 2, a disk of radius 5 is 10 px; its centre (50, 25) is
+    // pixel corner (100, 50), so pixel (100 + k, 50) has its centre at distance k + 0.5.
+    FrameMapping m;
+    const Image image = renderOnce(options(200, 100, GetParam()), makeFrame({100.0, 50.0}, {{50.0, 25.0, 5.0, 0.5, 0.0}}), &m);
+    ASSERT_DOUBLE_EQ(m.scale, 2.0);
+    const Rgba8 disk = Colormap::byName("heat").at(0.5);
+    for (int k : {0, 5, 9}) {
+        EXPECT_PIXEL(image, 100 + k, 50, disk);
+        EXPECT_PIXEL(image, 99 - k, 50, disk);
+        EXPECT_PIXEL(image, 100, 50 + k, disk);
+        EXPECT_PIXEL(image, 100, 49 - k, disk);
+    }
+    for (int k : {10, 12}) {
+        EXPECT_PIXEL(image, 100 + k, 50, kBackgroundColour);
+        EXPECT_PIXEL(image, 99 - k, 50, kBackgroundColour);
+        EXPECT_PIXEL(image, 100, 50 + k, kBackgroundColour);
+        EXPECT_PIXEL(image, 100, 49 - k, kBackgroundColour);
+    }
+    // The diagonal: pixel (106, 56) has its centre 6.5·√2 = 9.19 px away (inside), (107, 57) 10.6 (outside).
+    EXPECT_PIXEL(image, 106, 56, disk);
+    EXPECT_PIXEL(image, 107, 57, kBackgroundColour);
+    int covered = 0;
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) covered += image.at(x, y) == disk;
+    EXPECT_NEAR(covered, M_PI * 100.0, 0.05 * M_PI * 100.0);
+}
+
+TEST_P(Renderer, YIsUpAndTheAspectRatioIsKept) {
+    // A 100 × 50 world in a square 200 × 200 frame: scale 2, letterboxed above and below.
+    const std::vector<Disk> disks = {{3.0, 47.0, 2.0, 0.2, 0.0}, {97.0, 3.0, 2.0, 0.8, 0.0}};
+    FrameMapping m;
+    const Image image = renderOnce(options(200, 200, GetParam()), makeFrame({100.0, 50.0}, disks), &m);
+    EXPECT_EQ(m.y0, 50);
+    EXPECT_EQ(m.y1, 150);
+    EXPECT_EQ(m.x0, 0);
+    EXPECT_EQ(m.x1, 200);
+    const Colormap& heat = Colormap::byName("heat");
+    // The top-left world corner is at the top left of the picture, the bottom right at the bottom right.
+    EXPECT_PIXEL(image, 6, 56, heat.at(0.2));
+    EXPECT_PIXEL(image, 194, 144, heat.at(0.8));
+    EXPECT_PIXEL(image, 6, 144, kBackgroundColour);
+    EXPECT_PIXEL(image, 194, 56, kBackgroundColour);
+    // Letterbox outside the world, background inside.
+    for (int y : {0, 49, 150, 199}) EXPECT_PIXEL(image, 100, y, kLetterboxColour);
+    for (int y : {50, 100, 149}) EXPECT_PIXEL(image, 100, y, kBackgroundColour);
+
+    // A tall world in a wide frame: letterbox columns left and right.
+    FrameMapping tall;
+    const Image side = renderOnce(options(200, 100, GetParam()), makeFrame({50.0, 100.0}, {{25.0, 50.0, 1.0}}), &tall);
+    EXPECT_EQ(tall.x0, 75);
+    EXPECT_EQ(tall.x1, 125);
+    EXPECT_PIXEL(side, 10, 50, kLetterboxColour);
+    EXPECT_PIXEL(side, 190, 50, kLetterboxColour);
+    EXPECT_PIXEL(side, 80, 10, kBackgroundColour);
+}
+
+TEST_P(Renderer, OutlinesMarkTheRim) {
+    RenderOptions o = options(200, 100, GetParam());
+    o.outlines = true;
+    const Image image = renderOnce(o, makeFrame({100.0, 50.0}, {{50.0, 25.0, 5.0, 0.5, 0.0}}));
+    const Rgba8 disk = Colormap::byName("heat").at(0.5);
+    // Radius 10 px, rim 1 px: centres at distance 9.5 are on the rim, 7.5 inside, 10.5 outside.
+    EXPECT_PIXEL(image, 100, 50, disk);
+    EXPECT_PIXEL(image, 107, 50, disk);
+    EXPECT_PIXEL(image, 109, 50, kOutlineColour);
+    EXPECT_PIXEL(image, 90, 50, kOutlineColour);
+    EXPECT_PIXEL(image, 100, 59, kOutlineColour);
+    EXPECT_PIXEL(image, 100, 40, kOutlineColour);
+    EXPECT_PIXEL(image, 110, 50, kBackgroundColour);
+}
+
+TEST_P(Renderer, GridLinesFallOnTheEngineCells) {
+    RenderOptions o = options(240, 120, GetParam());
+    o.grid = true;
+    // Radii 2.5 → cells of 5 world units; a 60 × 30 world has 12 × 6 of them; scale 4 px.
+    const Frame f = makeFrame({60.0, 30.0}, {{12.5, 12.5, 2.5}, {47.5, 22.5, 2.5}});
+    const GridGeometry g = GridGeometry::ofEngine(f.subject.world_size, f.subject.radius);
+    ASSERT_EQ(g.cells_x, 12);
+    ASSERT_EQ(g.cells_y, 6);
+    FrameMapping m;
+    const Image image = renderOnce(o, f, &m);
+    for (int i = 1; i < g.cells_x; ++i) {
+        const int column = static_cast<int>(std::floor(m.pixelX(i * g.cell_x)));
+        EXPECT_PIXEL(image, column, 2, kGridColour) << "vertical line " << i;
+        EXPECT_PIXEL(image, column + 2, 2, kBackgroundColour) << "between lines " << i;
+    }
+    for (int j = 1; j < g.cells_y; ++j) {
+        const int row = static_cast<int>(std::floor(m.pixelY(j * g.cell_y)));
+        EXPECT_PIXEL(image, 2, row, kGridColour) << "horizontal line " << j;
+        EXPECT_PIXEL(image, 2, row + 2, kBackgroundColour);
+    }
+}
+
+TEST_P(Renderer, ContactLinesJoinTouchingCentresOnly) {
+    RenderOptions o = options(200, 100, GetParam());
+    o.contacts = true;
+    // Scale 2. Centres on pixel centres (x.5 px): world x = 0.25 + k/2, y = 24.75 → row 50.
+    // Pair A touches (distance 9.5 < 5 + 5); pair B does not (distance 12 > 5 + 5).
+    const double y = 24.75;
+    const std::vector<Disk> disks = {{20.25, y, 5.0}, {29.75, y, 5.0}, {60.25, y, 5.0}, {72.25, y, 5.0}};
+    FrameMapping m;
+    const Image image = renderOnce(o, makeFrame({100.0, 50.0}, disks), &m);
+    const Rgba8 rest = Colormap::byName("heat").at(0.0);
+    // Along pair A's line, centre to centre: the contact colour (it is drawn over the disks).
+    for (double x : {22.0, 25.0, 28.0}) {
+        const auto p = pixelOf(m, x, y);
+        EXPECT_PIXEL(image, p[0], p[1], kContactColour);
+    }
+    // Pair B: disk colour at the centres, background in the gap.
+    EXPECT_PIXEL(image, pixelOf(m, 62.0, y)[0], 50, rest);
+    EXPECT_PIXEL(image, pixelOf(m, 66.25, y)[0], 50, kBackgroundColour);
+    // Off the line, pair A's disks keep their colour.
+    EXPECT_PIXEL(image, pixelOf(m, 22.0, y)[0], 46, rest);
+}
+
+TEST_P(Renderer, AttractorCircleFollowsItsPath) {
+    Frame f = makeFrame({100.0, 50.0}, {{10.0, 10.0, 1.0}}, 1.0);
+    f.subject.attractor.enabled = true;
+    f.subject.attractor.radius = 10.0;
+    f.subject.attractor.path = {{0.0, 20.0, 25.0}, {2.0, 80.0, 25.0}}; // at t = 1: (50, 25)
+    FrameMapping m;
+    const Image image = renderOnce(options(200, 100, GetParam()), f, &m);
+    auto near = [&](double px, double py) {
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                if (image.at(static_cast<int>(px) + dx, static_cast<int>(py) + dy) == kAttractorColour) return true;
+        return false;
+    };
+    // Centre pixel (100, 50) ± the radius of 20 px.
+    EXPECT_PIXEL(image, 100, 50, kAttractorColour);
+    EXPECT_TRUE(near(120.0, 50.0));
+    EXPECT_TRUE(near(80.0, 50.0));
+    EXPECT_TRUE(near(100.0, 30.0));
+    EXPECT_TRUE(near(100.0, 70.0));
+    EXPECT_PIXEL(image, 110, 40, kBackgroundColour); // inside the circle, off the cross
+    EXPECT_FALSE(near(40.0, 50.0));                  // where it was at t = 0
+}
+
+TEST_P(Renderer, DisksTooLargeForASpriteAreStillRound) {
+    // Radius 150 px: above llvmpipe's largest point sprite (255 px), so drawn as a quad; a
+    // crowd of small disks beside it keeps the binned cells small.
+    std::vector<Disk> disks = {{160.0, 120.0, 150.0, 0.5, 0.0}};
+    for (int k = 0; k < 20; ++k) disks.push_back({2.0 + k, 2.0, 0.3, 0.0, 0.0});
+    const Image image = renderOnce(options(320, 240, GetParam()), makeFrame({320.0, 240.0}, disks));
+    const Rgba8 big = Colormap::byName("heat").at(0.5);
+    EXPECT_PIXEL(image, 160, 120, big);
+    EXPECT_PIXEL(image, 160 + 149, 120, big);
+    EXPECT_PIXEL(image, 160 - 150, 120, big);
+    EXPECT_PIXEL(image, 160 + 106, 120 - 106, big);  // 149.9 px away: inside
+    EXPECT_PIXEL(image, 160 + 107, 120 - 107, kBackgroundColour); // 151.3 px: outside
+}
+
+TEST_P(Renderer, SubPixelDisksStayVisible) {
+    // 0.1 px radius: drawn with kMinDiskRadiusPx, so the pixel holding the centre is lit.
+    const std::vector<Disk> disks = {{10.3, 10.8, 0.1, 0.5, 0.0}, {30.9, 20.1, 0.1, 0.5, 0.0}};
+    FrameMapping m;
+    const Image image = renderOnce(options(64, 32, GetParam()), makeFrame({64.0, 32.0}, disks), &m);
+    for (const auto& d : disks) {
+        const auto p = pixelOf(m, d.x, d.y);
+        EXPECT_PIXEL(image, p[0], p[1], Colormap::byName("heat").at(0.5));
+    }
+}
+
+TEST(RendererMethods, PointsAndBinnedDrawTheSameFrame) {
+    // A jittered lattice of disks of several sizes, none overlapping, at several speeds.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.6, 0.6), speed(0.0, 1.2), size(1.0, 2.2);
+    std::vector<Disk> disks;
+    for (int j = 0; j < 12; ++j)
+        for (int i = 0; i < 25; ++i) disks.push_back({3.0 + 6.0 * i + jitter(rng), 3.0 + 6.0 * j + jitter(rng), size(rng), speed(rng), 0.0});
+    const Frame f = makeFrame({150.0, 72.0}, disks);
+    RenderOptions o = options(300, 144, DiskMethod::Points);
+    o.outlines = true;
+    const Image points = renderOnce(o, f);
+    o.method = DiskMethod::Binned;
+    const Image binned = renderOnce(o, f);
+    int differ = 0;
+    for (int y = 0; y < points.height; ++y)
+        for (int x = 0; x < points.width; ++x) differ += !(points.at(x, y) == binned.at(x, y));
+    // Only pixel centres within rounding of a disk's edge may go either way.
+    EXPECT_LE(differ, points.width * points.height / 1000) << differ << " pixels differ";
+}
+
+TEST(RendererMethods, AutoPicksBinnedForDenseFrames) {
+    std::vector<Disk> few(10, Disk{5.0, 5.0, 1.0}), many(5000, Disk{5.0, 5.0, 0.1});
+    auto method = [](const std::vector<Disk>& disks) {
+        return FrameRenderer::create(options(200, 100, DiskMethod::Auto), makeFrame({100.0, 50.0}, disks).subject)->method();
+    };
+    EXPECT_EQ(method(few), DiskMethod::Points);
+    EXPECT_EQ(method(many), DiskMethod::Binned);
+}
+
+TEST(RendererLegend, ColourBarAndTimeAreDrawn) {
+    RenderOptions o = options(320, 240, DiskMethod::Points);
+    o.legend = true;
+    o.max_speed = 5.0;
+    const Image image = renderOnce(o, makeFrame({320.0, 240.0}, {{160.0, 120.0, 10.0, 2.5, 0.0}}, 1.5));
+    const Colormap& heat = Colormap::byName("heat");
+    bool top = false, bottom = false, text_right = false, text_left = false;
+    for (int y = 0; y < image.height / 2; ++y) {
+        for (int x = 0; x < image.width; ++x) {
+            const Rgba8 c = image.at(x, y);
+            if (x > image.width / 2) {
+                top = top || c == heat.at(1.0);
+                bottom = bottom || c == heat.at(0.0);
+                text_right = text_right || c == Rgba8{235, 235, 235, 255};
+            } else {
+                text_left = text_left || c == Rgba8{235, 235, 235, 255};
+            }
+        }
+    }
+    EXPECT_TRUE(top) << "the colour bar's top colour";
+    EXPECT_TRUE(bottom) << "the colour bar's bottom colour";
+    EXPECT_TRUE(text_right) << "tick labels";
+    EXPECT_TRUE(text_left) << "the time";
+    // The disk in the middle is untouched.
+    EXPECT_PIXEL(image, 160, 120, heat.at(0.5));
+}
+
+TEST(RendererErrors, BadRequestsAreConfigErrors) {
+    const Frame f = makeFrame({10.0, 10.0}, {{5.0, 5.0, 1.0}});
+    RenderOptions o = options(0, 10, DiskMethod::Points);
+    EXPECT_THROW(FrameRenderer::create(o, f.subject), ConfigError);
+    o = options(10, 10, DiskMethod::Points);
+    o.max_speed = 0.0;
+    EXPECT_THROW(FrameRenderer::create(o, f.subject), ConfigError);
+    o.max_speed = 1.0;
+    o.colormap = "jet";
+    EXPECT_THROW(FrameRenderer::create(o, f.subject), ConfigError);
+    o.colormap = "heat";
+    auto renderer = FrameRenderer::create(o, f.subject);
+    Snapshot wrong = f.snapshot;
+    wrong.position.push_back(1.0);
+    wrong.position.push_back(1.0);
+    Image image;
+    EXPECT_THROW(renderer->render(wrong, image), ConfigError);
+}
+
+TEST(RendererErrors, SeveralRenderersLiveSideBySide) {
+    const Frame a = makeFrame({10.0, 10.0}, {{5.0, 5.0, 3.0, 0.0, 0.0}});
+    const Frame b = makeFrame({10.0, 10.0}, {{5.0, 5.0, 3.0, 1.0, 0.0}});
+    auto ra = FrameRenderer::create(options(20, 20, DiskMethod::Points), a.subject);
+    auto rb = FrameRenderer::create(options(40, 40, DiskMethod::Binned), b.subject);
+    Image ia, ib;
+    ra->render(a.snapshot, ia);
+    rb->render(b.snapshot, ib);
+    ra->render(a.snapshot, ia);
+    EXPECT_PIXEL(ia, 10, 10, Colormap::byName("heat").at(0.0));
+    EXPECT_PIXEL(ib, 20, 20, Colormap::byName("heat").at(1.0));
+    EXPECT_EQ(ia.width, 20);
+    EXPECT_EQ(ib.width, 40);
+}
+
+} // namespace
+} // namespace particles::test

@@ -1,0 +1,276 @@
+// `particles render` end to end, run as a user runs it: the MP4 (checked with ffprobe: codec,
+// pixel format, size, frame count), the PNG sequence and the still, `--from` a trajectory written
+// by `particles run` (the same frames as rendering while simulating), and the broken requests —
+// odd size (exit 2), no ffmpeg on PATH, ffmpeg dying mid-way, missing or non-H5MD trajectory, an
+// output folder that cannot exist (exit 1) — none of which may leave a file behind.
+//
+// Frames are 64 × 48 and the scene has four disks: each render takes well under a second.
+
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "png_reader.hpp"
+
+namespace particles::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBinary = PARTICLES_BINARY;
+
+std::string quote(const std::string& s) {
+    std::string out = "'";
+    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+}
+
+std::string readText(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+#define EXPECT_CONTAINS(text, part) EXPECT_TRUE(contains(text, part)) << "lacks '" << (part) << "' in:\n" << (text)
+
+struct Result {
+    int status = -1;
+    std::string out, err;
+    std::string all() const { return "stdout:\n" + out + "\nstderr:\n" + err; }
+};
+
+const char* kScene = R"(
+[world]
+size = [40.0, 30.0]
+
+[time]
+dt = 1e-3
+steps = 40
+
+[[particles]]
+spawn = "list"
+positions = [[10.0, 15.0], [20.0, 15.0], [30.0, 15.0], [20.0, 25.0]]
+velocities = [[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0], [0.0, -2.0]]
+radius = 2.0
+density = 1.0
+
+[contacts]
+stiffness = 1e4
+damping = 1.0
+
+[walls]
+stiffness = 1e4
+
+[render]
+width = 64
+height = 48
+every = 10
+)";
+
+class RenderCli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string pattern = (fs::temp_directory_path() / "particles-render-cli-XXXXXX").string();
+        ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+        m_dir = pattern;
+        std::ofstream(m_dir / "scene.toml") << kScene;
+    }
+    void TearDown() override {
+        std::error_code ec;
+        fs::remove_all(m_dir, ec);
+    }
+
+public:
+    std::string path(const std::string& name) const { return (m_dir / name).string(); }
+
+    /// Runs `[ENV] particles ARGS` in the test folder.
+    Result run(const std::string& args, const std::string& env = "") const {
+        return shell(env + " " + quote(kBinary) + " " + args);
+    }
+    Result shell(const std::string& command) const {
+        const std::string out = path(".stdout"), err = path(".stderr");
+        const std::string line = "cd " + quote(m_dir.string()) + " && " + command + " > " + quote(out) + " 2> " + quote(err) + " < /dev/null";
+        const int raw = std::system(line.c_str());
+        Result r;
+        if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
+        r.out = readText(out);
+        r.err = readText(err);
+        return r;
+    }
+
+    /// Files in the test folder (hidden ones too, except the captured output), sorted.
+    std::vector<std::string> files(const std::string& sub = "") const {
+        std::vector<std::string> names;
+        for (const auto& e : fs::directory_iterator(m_dir / sub)) {
+            const std::string name = e.path().filename().string();
+            if (name != ".stdout" && name != ".stderr") names.push_back(name);
+        }
+        std::sort(names.begin(), names.end());
+        return names;
+    }
+
+    fs::path m_dir;
+};
+
+/// ffprobe's codec_name, pix_fmt, width, height and nb_read_frames of the first video stream.
+std::string probe(const RenderCli& t, const std::string& file) {
+    const Result r = t.shell("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+                             "stream=codec_name,pix_fmt,width,height,nb_read_frames -of default=nw=1 " + quote(file));
+    return r.out;
+}
+
+TEST_F(RenderCli, Mp4HasTheFrameCountSizeAndCodec) {
+    if (::access("/usr/bin/ffprobe", X_OK) != 0) GTEST_SKIP() << "no ffprobe";
+    const Result r = run("render scene.toml -o out.mp4 --frames 5 --threads 1");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_CONTAINS(r.out, "particles render: 5 frames 64x48 -> out.mp4");
+    const std::string p = probe(*this, "out.mp4");
+    EXPECT_CONTAINS(p, "codec_name=h264");
+    EXPECT_CONTAINS(p, "pix_fmt=yuv420p");
+    EXPECT_CONTAINS(p, "width=64");
+    EXPECT_CONTAINS(p, "height=48");
+    EXPECT_CONTAINS(p, "nb_read_frames=5");
+    EXPECT_EQ(files(), (std::vector<std::string>{"out.mp4", "scene.toml"})); // no temporary left
+}
+
+TEST_F(RenderCli, PngSequenceHasOneFilePerFrame) {
+    // Default frame count: time.steps / every + 1 = 40 / 10 + 1.
+    const Result r = run("render scene.toml -o frames/ --threads 1 --overlay outlines,contacts,grid");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_EQ(files("frames"), (std::vector<std::string>{"frame_000000.png", "frame_000001.png", "frame_000002.png",
+                                                         "frame_000003.png", "frame_000004.png"}));
+    const Image last = readPng(path("frames/frame_000004.png"));
+    EXPECT_EQ(last.width, 64);
+    EXPECT_EQ(last.height, 48);
+}
+
+TEST_F(RenderCli, StillAtAStep) {
+    const Result r = run("render scene.toml --still s.png --at 20 --width 160 --height 120 --set render.colormap=viridis");
+    ASSERT_EQ(r.status, 0) << r.all();
+    const Image still = readPng(path("s.png"));
+    EXPECT_EQ(still.width, 160);
+    EXPECT_EQ(still.height, 120);
+    EXPECT_CONTAINS(r.out, "colours: viridis");
+    const Result jpg = run("render scene.toml --still s.jpg");
+    EXPECT_EQ(jpg.status, 2) << jpg.all();
+    EXPECT_CONTAINS(jpg.err, "expected a .png file");
+}
+
+TEST_F(RenderCli, OddWidthIsAUsageError) {
+    const Result r = run("render scene.toml -o out.mp4 --width 63");
+    EXPECT_EQ(r.status, 2) << r.all();
+    EXPECT_CONTAINS(r.err, "even width and height, got 63 x 48");
+    EXPECT_EQ(files(), (std::vector<std::string>{"scene.toml"}));
+}
+
+TEST_F(RenderCli, NoFfmpegOnPathIsAClearError) {
+    const Result r = run("render scene.toml -o out.mp4", "PATH=/nonexistent");
+    EXPECT_NE(r.status, 0) << r.all();
+    EXPECT_EQ(r.status, 1) << r.all();
+    EXPECT_CONTAINS(r.err, "ffmpeg not found on PATH");
+    EXPECT_EQ(files(), (std::vector<std::string>{"scene.toml"}));
+    // PNG files need no ffmpeg.
+    const Result png = run("render scene.toml -o frames/ --frames 2", "PATH=/nonexistent");
+    EXPECT_EQ(png.status, 0) << png.all();
+    EXPECT_EQ(files("frames").size(), 2u);
+}
+
+TEST_F(RenderCli, FfmpegDyingMidwayLeavesNoFile) {
+    fs::create_directory(m_dir / "fake");
+    {
+        std::ofstream out(m_dir / "fake" / "ffmpeg");
+        out << "#!/bin/sh\nhead -c 5000 > /dev/null\necho 'Error writing trailer: No space left on device' >&2\nexit 1\n";
+    }
+    ::chmod(path("fake/ffmpeg").c_str(), 0755);
+    const Result r = run("render scene.toml -o out.mp4 --frames 5", "PATH=" + quote(path("fake")) + ":/usr/bin:/bin");
+    EXPECT_EQ(r.status, 1) << r.all();
+    EXPECT_CONTAINS(r.err, "No space left on device");
+    EXPECT_CONTAINS(r.err, "ffmpeg exited with status 1");
+    EXPECT_EQ(files(), (std::vector<std::string>{"fake", "scene.toml"}));
+}
+
+TEST_F(RenderCli, FromATrajectoryGivesTheSameFramesAsSimulating) {
+    const Result run_result = run("run scene.toml -o traj.h5 --every 10 -q --threads 1");
+    ASSERT_EQ(run_result.status, 0) << run_result.all();
+    const Result simulated = run("render scene.toml -o live/ --threads 1");
+    ASSERT_EQ(simulated.status, 0) << simulated.all();
+    const Result replayed = run("render --from traj.h5 -o replay/");
+    ASSERT_EQ(replayed.status, 0) << replayed.all();
+    const auto names = files("live");
+    ASSERT_EQ(names.size(), 5u);
+    ASSERT_EQ(files("replay"), names);
+    for (const auto& name : names)
+        EXPECT_EQ(readBytes(path("live/" + name)), readBytes(path("replay/" + name))) << name << " differs";
+    // --every picks stored frames; --still --at one of them.
+    const Result every = run("render --from traj.h5 -o every/ --every 20");
+    ASSERT_EQ(every.status, 0) << every.all();
+    EXPECT_EQ(files("every").size(), 3u); // steps 0, 20, 40
+    const Result at = run("render --from traj.h5 --still at.png --at 15");
+    EXPECT_EQ(at.status, 2) << at.all();
+    EXPECT_CONTAINS(at.err, "no frame at that step");
+}
+
+TEST_F(RenderCli, CtrlCFinishesTheVideoWithTheFramesSoFar) {
+    if (::access("/usr/bin/ffprobe", X_OK) != 0 || ::access("/usr/bin/timeout", X_OK) != 0) GTEST_SKIP() << "no ffprobe/timeout";
+    // 4,000 disks, 201 frames: far longer than the 3 s before SIGINT (sent to `particles` only).
+    const std::string scene = std::string(PARTICLES_SOURCE_DIR) + "/apps/scenes/default.toml";
+    const Result r = shell("timeout --preserve-status -s INT 3 " + quote(kBinary) + " render " + quote(scene) +
+                           " -o out.mp4 --every 200 --width 64 --height 48 --threads 1");
+    EXPECT_EQ(r.status, 130) << r.all();
+    const auto names = files();
+    if (names == std::vector<std::string>{"scene.toml"}) {
+        EXPECT_CONTAINS(r.err, "before the first frame; nothing written"); // a very slow machine
+        return;
+    }
+    ASSERT_EQ(names, (std::vector<std::string>{"out.mp4", "scene.toml"})) << r.all();
+    EXPECT_CONTAINS(r.err, "'out.mp4' holds them");
+    const std::string p = probe(*this, "out.mp4");
+    EXPECT_CONTAINS(p, "codec_name=h264");
+    const auto at = p.find("nb_read_frames=");
+    ASSERT_NE(at, std::string::npos) << p;
+    const int frames = std::atoi(p.c_str() + at + 15);
+    EXPECT_GE(frames, 1);
+    EXPECT_LT(frames, 201);
+}
+
+TEST_F(RenderCli, BrokenInputsAndOutputs) {
+    const Result missing = run("render --from missing.h5 -o out/");
+    EXPECT_EQ(missing.status, 1) << missing.all();
+    EXPECT_CONTAINS(missing.err, "missing.h5");
+    EXPECT_CONTAINS(missing.err, "no such file");
+    std::ofstream(m_dir / "text.h5") << "not a trajectory\n";
+    const Result text = run("render --from text.h5 -o out/");
+    EXPECT_EQ(text.status, 1) << text.all();
+    EXPECT_CONTAINS(text.err, "not an HDF5 file");
+    const Result folder = run("render scene.toml -o text.h5/sub/frames/");
+    EXPECT_EQ(folder.status, 1) << folder.all();
+    EXPECT_CONTAINS(folder.err, "is not a folder");
+    const Result extension = run("render scene.toml -o out.avi");
+    EXPECT_EQ(extension.status, 2) << extension.all();
+    const Result nothing = run("render scene.toml");
+    EXPECT_EQ(nothing.status, 2) << nothing.all();
+    EXPECT_EQ(files(), (std::vector<std::string>{"scene.toml", "text.h5"}));
+}
+
+TEST_F(RenderCli, HelpListsRender) {
+    const Result r = run("--help");
+    EXPECT_EQ(r.status, 0);
+    EXPECT_CONTAINS(r.out, "render");
+    const Result sub = run("render --help");
+    EXPECT_CONTAINS(sub.out, "--from");
+    EXPECT_CONTAINS(sub.out, "--still");
+}
+
+} // namespace
+} // namespace particles::test

@@ -1,0 +1,219 @@
+// The plain values of the renderer: colour maps, the world-to-frame mapping, the engine's grid
+// geometry, the automatic speed scale, the attractor's path, the disk layouts (binning, tile
+// order, contact pairs) against brute force. No GL here.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "particles/errors.hpp"
+#include "particles/particles.hpp"
+#include "particles/render.hpp"
+#include "render/disk_layout.hpp"
+#include "render/legend.hpp"
+
+namespace particles::test {
+namespace {
+
+TEST(Colormap, HeatIsBlueGreenYellowRed) {
+    const Colormap& heat = Colormap::byName("heat");
+    EXPECT_EQ(heat.at(0.0), (Rgba8{0, 0, 255, 255}));
+    EXPECT_EQ(heat.at(1.0 / 3.0), (Rgba8{0, 255, 0, 255}));
+    EXPECT_EQ(heat.at(2.0 / 3.0), (Rgba8{255, 255, 0, 255}));
+    EXPECT_EQ(heat.at(1.0), (Rgba8{255, 0, 0, 255}));
+    // Half way between blue and green.
+    const Rgba8 mid = heat.at(1.0 / 6.0);
+    EXPECT_NEAR(mid.g, 128, 1);
+    EXPECT_NEAR(mid.b, 128, 1);
+    EXPECT_EQ(mid.r, 0);
+    // Clamped, and NaN is the bottom.
+    EXPECT_EQ(heat.at(-3.0), heat.at(0.0));
+    EXPECT_EQ(heat.at(42.0), heat.at(1.0));
+    EXPECT_EQ(heat.at(std::nan("")), heat.at(0.0));
+    EXPECT_EQ(heat.forSpeed(5.0, 10.0), heat.at(0.5));
+}
+
+TEST(Colormap, ViridisMatchesMatplotlib) {
+    const Colormap& viridis = Colormap::byName("viridis");
+    // matplotlib's table at 0, 128/255 and 1, in 8 bits.
+    EXPECT_EQ(viridis.at(0.0), (Rgba8{68, 1, 84, 255}));
+    EXPECT_EQ(viridis.at(1.0), (Rgba8{253, 231, 37, 255}));
+    const Rgba8 mid = viridis.at(128.0 / 255.0);
+    EXPECT_NEAR(mid.r, 33, 1);
+    EXPECT_NEAR(mid.g, 145, 1);
+    EXPECT_NEAR(mid.b, 140, 1);
+    // Perceptually ordered: luminance rises monotonically along the map.
+    double last = -1.0;
+    for (int i = 0; i <= 100; ++i) {
+        const Rgba8 c = viridis.at(i / 100.0);
+        const double luma = 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+        EXPECT_GE(luma, last - 0.5) << "at " << i / 100.0;
+        last = luma;
+    }
+}
+
+TEST(Colormap, UnknownNameIsAConfigError) {
+    EXPECT_THROW(Colormap::byName("jet"), ConfigError);
+    EXPECT_EQ(Colormap::names(), (std::vector<std::string>{"heat", "viridis"}));
+}
+
+TEST(FrameMapping, KeepsTheAspectRatioAndCentres) {
+    const FrameMapping wide = FrameMapping::fit({300.0, 200.0}, 1280, 720);
+    EXPECT_DOUBLE_EQ(wide.scale, 3.6);
+    EXPECT_EQ(wide.x0, 100);
+    EXPECT_EQ(wide.x1, 1180);
+    EXPECT_EQ(wide.y0, 0);
+    EXPECT_EQ(wide.y1, 720);
+    // y up: the world's top edge is row 0, its bottom the last row.
+    EXPECT_DOUBLE_EQ(wide.pixelY(200.0), 0.0);
+    EXPECT_DOUBLE_EQ(wide.pixelY(0.0), 720.0);
+    EXPECT_DOUBLE_EQ(wide.pixelX(0.0), 100.0);
+    EXPECT_DOUBLE_EQ(wide.pixelX(300.0), 1180.0);
+    EXPECT_THROW(FrameMapping::fit({0.0, 1.0}, 10, 10), ConfigError);
+}
+
+TEST(GridGeometry, MatchesTheEngine) {
+    const Scene scene = parseScene(R"(
+[world]
+size = [97.0, 61.0]
+[time]
+dt = 1e-4
+steps = 0
+[[particles]]
+count = 300
+radius = [0.4, 1.3]
+spawn = "random"
+seed = 3
+[contacts]
+stiffness = 1e4
+)", "grid.toml");
+    auto executor = makeExecutor("serial", 1);
+    auto sim = Simulation::create(scene, *executor, SimulationOptions{});
+    const auto engine = sim->gridInfo();
+    const GridGeometry g = GridGeometry::ofEngine(scene.world_size, sim->constants().radius);
+    EXPECT_EQ(g.cells_x, engine.cells_x);
+    EXPECT_EQ(g.cells_y, engine.cells_y);
+    EXPECT_NEAR(std::min(g.cell_x, g.cell_y), engine.cell_size, 1e-12);
+}
+
+TEST(SpeedScale, NinetyNinthPercentileRoundedUp) {
+    Snapshot s;
+    for (int i = 0; i < 1000; ++i) s.velocity.insert(s.velocity.end(), {i < 995 ? 1.7 : 100.0, 0.0});
+    SpeedScale scale;
+    scale.add(s);
+    EXPECT_DOUBLE_EQ(scale.value(), 2.0); // the five outliers do not set the scale
+    Snapshot rest;
+    rest.velocity.assign(20, 0.0);
+    SpeedScale still;
+    still.add(rest);
+    EXPECT_DOUBLE_EQ(still.value(), 1.0);
+    EXPECT_DOUBLE_EQ(niceCeil(0.3), 0.5);
+    EXPECT_DOUBLE_EQ(niceCeil(2.2), 2.5);
+    EXPECT_DOUBLE_EQ(niceCeil(5.0), 5.0);
+    EXPECT_DOUBLE_EQ(niceCeil(7.0), 10.0);
+    EXPECT_DOUBLE_EQ(niceCeil(130.0), 200.0);
+}
+
+TEST(Attractor, PositionIsHeldOutsideItsPath) {
+    AttractorSettings a;
+    a.path = {{1.0, 0.0, 0.0}, {3.0, 10.0, 20.0}};
+    EXPECT_EQ(attractorPosition(a, 0.0), (std::array<double, 2>{0.0, 0.0}));
+    EXPECT_EQ(attractorPosition(a, 2.0), (std::array<double, 2>{5.0, 10.0}));
+    EXPECT_EQ(attractorPosition(a, 9.0), (std::array<double, 2>{10.0, 20.0}));
+}
+
+TEST(Legend, TickLabels) {
+    EXPECT_EQ(detail::formatTick(0.0), "0");
+    EXPECT_EQ(detail::formatTick(2.5), "2.5");
+    EXPECT_EQ(detail::formatTick(1000.0), "1e+03");
+    EXPECT_EQ(detail::textWidth("m/s", 2), (3 * 6 - 1) * 2);
+}
+
+std::vector<detail::DiskSprite> randomSprites(int n, int width, int height, float r_min, float r_max, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> x(-5.0f, width + 5.0f), y(-5.0f, height + 5.0f), r(r_min, r_max);
+    std::vector<detail::DiskSprite> sprites;
+    for (int i = 0; i < n; ++i) sprites.push_back({x(rng), y(rng), r(rng), static_cast<std::uint32_t>(i)});
+    return sprites;
+}
+
+TEST(DiskLayout, BinnedCellsHoldEveryDiskCoveringAPixel) {
+    // The binned shader's invariant: a disk covering pixel p is in the 2 × 2 cells it reads.
+    const int width = 97, height = 61;
+    const auto sprites = randomSprites(400, width, height, 0.7f, 4.0f, 5);
+    detail::BinnedDisks binned;
+    std::vector<detail::DiskSprite> big;
+    detail::binSprites(sprites, width, height, 3.0f, binned, big);
+    for (const auto& s : big) EXPECT_GT(s.radius, 3.0f);
+    std::size_t small = 0;
+    for (const auto& s : sprites) small += s.radius <= 3.0f;
+    EXPECT_EQ(binned.binned, small);
+    EXPECT_EQ(small + big.size(), sprites.size());
+    std::vector<std::uint32_t> ranges(binned.rangeWords()), texels(binned.texelWords()), fill;
+    detail::writeRanges(binned, ranges.data());
+    detail::writeTexels(sprites, binned, texels.data(), fill);
+    for (int py = 0; py < height; ++py) {
+        for (int px = 0; px < width; ++px) {
+            const float fx = px + 0.5f, fy = py + 0.5f;
+            const int cx = std::clamp(static_cast<int>(std::floor(fx / binned.cell - 0.5f)), 0, binned.cells_x - 2);
+            const int cy = std::clamp(static_cast<int>(std::floor(fy / binned.cell - 0.5f)), 0, binned.cells_y - 2);
+            std::set<std::uint32_t> seen;
+            const std::size_t c = static_cast<std::size_t>(cy) * binned.cells_x + cx;
+            for (int row = 0; row < 2; ++row)
+                for (std::uint32_t i = ranges[4 * c + 2 * row]; i < ranges[4 * c + 2 * row + 1]; ++i) seen.insert(texels[4 * i + 3]);
+            for (const auto& s : sprites) {
+                if (s.radius > 3.0f) continue;
+                const float dx = fx - s.x, dy = fy - s.y;
+                if (dx * dx + dy * dy <= s.radius * s.radius) {
+                    ASSERT_TRUE(seen.count(s.colour)) << "disk " << s.colour << " covers (" << px << ", " << py << ")";
+                }
+            }
+        }
+    }
+}
+
+TEST(DiskLayout, TileOrderKeepsEverySprite) {
+    const auto sprites = randomSprites(1000, 300, 200, 0.7f, 200.0f, 9);
+    std::vector<detail::DiskSprite> sorted, big;
+    std::vector<std::uint32_t> scratch;
+    detail::sortByTile(sprites, 300, 200, 127.5f, sorted, big, scratch);
+    std::multiset<std::uint32_t> ids;
+    for (const auto& s : sorted) {
+        EXPECT_LE(s.radius, 127.5f);
+        ids.insert(s.colour);
+    }
+    for (const auto& s : big) {
+        EXPECT_GT(s.radius, 127.5f);
+        ids.insert(s.colour);
+    }
+    EXPECT_EQ(ids.size(), sprites.size());
+    EXPECT_EQ(std::set<std::uint32_t>(ids.begin(), ids.end()).size(), sprites.size());
+}
+
+TEST(DiskLayout, ContactsMatchBruteForce) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> x(0.0, 50.0), r(0.2, 1.5);
+    std::vector<double> position, radius;
+    for (int i = 0; i < 600; ++i) {
+        position.insert(position.end(), {x(rng), x(rng)});
+        radius.push_back(r(rng));
+    }
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    std::vector<std::uint32_t> scratch;
+    detail::findContacts(position, radius, pairs, scratch);
+    std::set<std::pair<std::uint32_t, std::uint32_t>> found(pairs.begin(), pairs.end()), expected;
+    for (std::uint32_t i = 0; i < radius.size(); ++i)
+        for (std::uint32_t j = i + 1; j < radius.size(); ++j) {
+            const double dx = position[2 * j] - position[2 * i], dy = position[2 * j + 1] - position[2 * i + 1];
+            if (dx * dx + dy * dy < (radius[i] + radius[j]) * (radius[i] + radius[j])) expected.insert({i, j});
+        }
+    EXPECT_EQ(found.size(), pairs.size()) << "a pair found twice";
+    EXPECT_EQ(found, expected);
+    EXPECT_GT(expected.size(), 50u);
+}
+
+} // namespace
+} // namespace particles::test

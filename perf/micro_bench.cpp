@@ -1,15 +1,19 @@
 // Google Benchmark micro-benchmarks of the engine's phases on a hex-packed layout:
 // grid build (counting sort), the striped contact loop, integration, and an empty two-colour
 // pass (the cost of the colour barrier alone). Arg = particle count; per backend.
+// step/…/profile:0|1 is a whole engine step with SimulationOptions::profile off and on: the cost
+// of the execution profile that `particles scale` turns on.
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "grid/hash_grid.hpp"
 #include "grid/stripe_scheduler.hpp"
 #include "particles/executor.hpp"
+#include "particles/particles.hpp"
 #include "physics/position_verlet.hpp"
 #include "physics/spring_damper.hpp"
 
@@ -129,6 +133,43 @@ void BM_ColourBarrier(benchmark::State& state) {
     }
 }
 
+/// A whole step of 100,000 overlapping disks (hex spacing 0.99, diameter 1: every contact live)
+/// in a box with walls, as the dense_pile benchmark; Arg 1 = threads, Arg 2 = profile off/on.
+template <int Backend>
+void BM_Step(benchmark::State& state) {
+    auto ex = executorFor<Backend>(static_cast<int>(state.range(0)));
+    if (!ex) return state.SkipWithError("backend not compiled in");
+    const std::string scene = R"(
+[world]
+size = [1000.0, 90.0]
+[time]
+dt = 1e-4
+[[particles]]
+count = 100000
+radius = 0.5
+spawn = "hex"
+spacing = 0.99
+[contacts]
+stiffness = 1e5
+damping = 100.0
+[walls]
+stiffness = 1e5
+damping = 200.0
+)";
+    SimulationOptions options;
+    options.profile = state.range(1) != 0;
+    auto sim = Simulation::create(parseScene(scene, "step.toml"), *ex, options);
+    sim->advance(5);
+    for (auto _ : state) sim->advance(1);
+    state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sim->particleCount()));
+}
+
+void stepArgs(benchmark::internal::Benchmark* b) {
+    for (int threads : {1, 2})
+        for (int profile : {0, 1}) b->Args({threads, profile});
+    b->ArgNames({"threads", "profile"})->Unit(benchmark::kMillisecond);
+}
+
 void args(benchmark::internal::Benchmark* b) {
     for (int threads : {1, 2}) b->Args({100000, threads});
 }
@@ -149,4 +190,6 @@ BENCHMARK(BM_Integrate<1>)->Apply(args)->Name("integrate/openmp");
 BENCHMARK(BM_Integrate<2>)->Apply(args)->Name("integrate/tbb");
 BENCHMARK(BM_ColourBarrier<1>)->Apply(stripeArgs)->Name("colour_barrier/openmp");
 BENCHMARK(BM_ColourBarrier<2>)->Apply(stripeArgs)->Name("colour_barrier/tbb");
+BENCHMARK(BM_Step<1>)->Apply(stepArgs)->Name("step/openmp");
+BENCHMARK(BM_Step<2>)->Apply(stepArgs)->Name("step/tbb");
 BENCHMARK_MAIN();

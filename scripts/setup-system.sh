@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libosmesa6-dev ffmpeg
   python3 python3-h5py python3-matplotlib python3-numpy
+  slurm-wlm munge   # the Slurm sweep test (scripts/slurm/test-local-slurm.sh) starts its own daemons
 )
 
 missing=()

@@ -46,3 +46,66 @@ target_compile_definitions(cli_tests PRIVATE
   PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(cli_tests particles)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# `particles sweep`: the plan and records as units (apps/sweep/ compiled in), and the binary end to
+# end. The Slurm test starts a single-node Slurm on localhost (munge, slurmctld, slurmd) and runs a
+# 4-task array sweep through scripts/slurm/sweep.sbatch; it is skipped (exit 77) without the
+# slurm-wlm and munge packages.
+add_executable(sweep_tests
+  support/test_main.cpp
+  sweep/sweep_plan_test.cpp
+  sweep/sweep_cli_test.cpp
+  ${PROJECT_SOURCE_DIR}/apps/sweep/sweep_plan.cpp
+  ${PROJECT_SOURCE_DIR}/apps/sweep/run_record.cpp
+)
+target_include_directories(sweep_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sweep_tests PRIVATE particles::h5md fmt::fmt GTest::gtest)
+target_compile_definitions(sweep_tests PRIVATE
+  PARTICLES_BINARY="$<TARGET_FILE:particles>"
+  PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(sweep_tests particles)
+gtest_discover_tests(sweep_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+add_test(NAME SweepSlurm.ArraySweepMergedEqualsLocal
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm/test-local-slurm.sh $<TARGET_FILE:particles>)
+set_tests_properties(SweepSlurm.ArraySweepMergedEqualsLocal PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 240 ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# `particles scale` (issue 7): its arithmetic on synthetic tables, the measuring on every backend ×
+# thread count, the engine's execution profile, and the command end to end. The tool's sources
+# are compiled in from apps/scale/ (they depend on particles::core and fmt only).
+add_executable(scale_tests
+  support/test_main.cpp
+  scale/scaling_model_test.cpp
+  scale/scale_runner_test.cpp
+  scale/scale_cli_test.cpp
+  ${PROJECT_SOURCE_DIR}/apps/scale/scaling_model.cpp
+  ${PROJECT_SOURCE_DIR}/apps/scale/scale_runner.cpp
+)
+target_include_directories(scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scale_tests PRIVATE particles::core GTest::gtest fmt::fmt)
+target_compile_definitions(scale_tests PRIVATE
+  PARTICLES_BINARY="$<TARGET_FILE:particles>"
+  PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(scale_tests particles)
+gtest_discover_tests(scale_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# Renderer (particles::render): pixels read back from OSMesa, PNG and ffmpeg output, the
+# trajectory reader, and `particles render` end to end. Absent with PARTICLES_WITH_RENDER=OFF.
+if(TARGET particles::render)
+  find_package(ZLIB REQUIRED) # the tests' own PNG reader
+  add_executable(render_tests
+    support/test_main.cpp
+    render/render_values_test.cpp
+    render/frame_renderer_test.cpp
+    render/render_io_test.cpp
+    render/render_cli_test.cpp
+  )
+  target_include_directories(render_tests PRIVATE
+    ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/render)
+  target_link_libraries(render_tests PRIVATE particles::render particles::h5md ZLIB::ZLIB GTest::gtest)
+  target_compile_definitions(render_tests PRIVATE
+    PARTICLES_BINARY="$<TARGET_FILE:particles>"
+    PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(render_tests particles)
+  gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+endif()

@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -607,13 +608,13 @@ pid_t spawnBackground(const std::vector<std::string>& args, const std::string& o
     return rc == 0 ? pid : -1;
 }
 
-// KnownBug: fails intermittently (about one run in four here) because of h5md_writer.cpp:
-//  - writeCheckpoint() overwrites /checkpoint/{id, x, …} in place and the @step attribute last,
-//    so a kill in between leaves arrays of step s + every under @step = s (or arrays of two
-//    different steps); readResumeData() accepts it and the resumed run silently diverges;
-//  - a kill between two flushes can leave the file unreadable ("HDF5: addr overflow … eoa"):
-//    HDF5 may write metadata pointing past the end-of-allocation recorded at the last flush.
-TEST_F(Cli, KnownBug_ResumeAfterSigkillContinuesBitForBit) {
+// SIGKILL at an arbitrary moment: the file reads back up to its last complete frame, with a
+// checkpoint of a complete step (h5md_writer.cpp: two checkpoint slots, committed after they are
+// flushed; a frame count written after each frame), and the resumed run ends bit for bit where a
+// straight run ends. Once failed about one run in four: the checkpoint was overwritten in place
+// (a kill in between mixed two steps), and a kill between two flushes could leave the file
+// unreadable ("HDF5: addr overflow … eoa").
+TEST_F(Cli, ResumeAfterSigkillContinuesBitForBit) {
     const std::string file = scene("small.toml", smallScene(150));
     const std::string killed = path("K.h5");
     const pid_t pid = spawnBackground({"run", file, "--steps", "100000000", "--every", "50", "-o", killed},
@@ -652,6 +653,87 @@ TEST_F(Cli, KnownBug_ResumeAfterSigkillContinuesBitForBit) {
     if (hasTool("/usr/bin/h5ls")) {
         EXPECT_EQ(frameCount(killed), target / 50 + 1);
         EXPECT_EQ(frameCount(path("S.h5")), target / 50 + 1);
+    }
+}
+
+/// Runs `particles ARGS…` in the background and kills it with SIGKILL `delay` after it started,
+/// or after it created `created` when one is named (a loaded machine may take long to get
+/// there); fails the test if it ended by itself. Its stdout and stderr go to TAG.out and TAG.err.
+void killAfter(const Cli& cli, const std::vector<std::string>& args, std::chrono::milliseconds delay,
+               const std::string& tag, const std::string& created = "") {
+    const pid_t pid = spawnBackground(args, cli.path(tag + ".out"), cli.path(tag + ".err"));
+    ASSERT_GT(pid, 0);
+    auto running = [pid] { // without reaping it
+        siginfo_t info{};
+        return ::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0;
+    };
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!created.empty() && !fs::exists(created) && running() && std::chrono::steady_clock::now() < give_up)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::sleep_for(delay);
+    int status = 0;
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == 0) {
+        ASSERT_EQ(::kill(pid, SIGKILL), 0);
+    }
+    ASSERT_EQ(done == 0 ? ::waitpid(pid, &status, 0) : done, pid);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+        << "the background run ended by itself (status " << status << "):\n" << readText(cli.path(tag + ".err"));
+}
+
+/// One trial of the test below: a run killed after `first`, its resumption killed after `second`,
+/// then resumed three frames on and compared with a straight run.
+void checkKilledTwiceResumesBitForBit(const Cli& cli, const std::string& scene_file, std::int64_t every,
+                                      std::chrono::milliseconds first, std::chrono::milliseconds second) {
+    const std::string killed = cli.path("K.h5");
+    std::error_code ignored;
+    fs::remove(killed, ignored);
+    killAfter(cli, {"run", scene_file, "--steps", "100000000", "--every", std::to_string(every), "-o", killed, "-q"},
+              first, "K", killed);
+    if (::testing::Test::HasFatalFailure()) return;
+    const ResumeData at_kill = readResumeData(killed);
+    EXPECT_EQ(at_kill.checkpoint.step % every, 0);
+    EXPECT_EQ(readLastFrame(killed).position.size(), 2u * 300);
+
+    killAfter(cli, {"run", "--resume", killed, "--steps", "100000000", "-q"}, second, "R");
+    if (::testing::Test::HasFatalFailure()) return;
+    const std::int64_t k = readResumeData(killed).checkpoint.step;
+    EXPECT_EQ(k % every, 0);
+    EXPECT_GE(k, at_kill.checkpoint.step);
+    const std::int64_t target = k + 3 * every;
+    const Result resumed = cli.run("run --resume K.h5 --steps " + std::to_string(target) + " -q");
+    ASSERT_EQ(resumed.status, 0) << resumed.all();
+    const Result straight =
+        cli.run("run " + quote(scene_file) + " --steps " + std::to_string(target) + " --every 1000000000 -o S.h5 -q");
+    ASSERT_EQ(straight.status, 0) << straight.all();
+    expectSameLastFrame(cli.path("S.h5"), killed);
+    expectSameCheckpoint(readResumeData(cli.path("S.h5")).checkpoint, readResumeData(killed).checkpoint);
+    if (hasTool("/usr/bin/h5ls")) {
+        EXPECT_EQ(frameCount(killed), target / every + 1);
+    }
+}
+
+// The same, again and again at random moments, and the resumed run killed once more before it is
+// resumed to the end: 300 disks and a frame every 20 steps, so that the run spends about half its
+// time writing and the kills land in steps, frames, flushes and checkpoints alike. The straight
+// run writes no frames in between (the state does not depend on when frames are written), which
+// keeps it short. The delays are random; a failure names the seed and the delays.
+TEST_F(Cli, ResumeAfterRandomSigkillsContinuesBitForBit) {
+    const std::string file = scene("small.toml", smallScene(150));
+    const unsigned seed = std::random_device{}();
+    std::mt19937 random(seed);
+    std::uniform_int_distribution<int> delay_ms(100, 600);
+    constexpr int kTrials = 12;
+    for (int trial = 0; trial < kTrials && !HasFailure(); ++trial) {
+        const int first = delay_ms(random), second = delay_ms(random);
+        SCOPED_TRACE("seed " + std::to_string(seed) + ", trial " + std::to_string(trial) + ": killed after " +
+                     std::to_string(first) + " ms, its resumption after " + std::to_string(second) + " ms");
+        try { // an IoError from a reader fails this trial, under its trace
+            checkKilledTwiceResumesBitForBit(*this, file, 20, std::chrono::milliseconds(first),
+                                             std::chrono::milliseconds(second));
+        } catch (const std::exception& error) {
+            ADD_FAILURE() << error.what();
+        }
     }
 }
 

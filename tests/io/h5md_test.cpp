@@ -1,6 +1,7 @@
 // particles::h5md: the H5MD 1.1 layout checked with the raw HDF5 C API, checkpoint round trips,
 // resume truncation, the last-frame reader on our files and on another writer's, and errors.
 #include <hdf5.h>
+#include <signal.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,7 +14,9 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -195,6 +198,23 @@ std::vector<T> readRawAttribute(hid_t f, const std::string& object, const char* 
     return values;
 }
 
+/// The target of the soft link at `path`, or "" when it is not one.
+std::string softLinkTarget(hid_t f, const std::string& path) {
+    H5L_info_t info{};
+    if (H5Lget_info(f, path.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_SOFT) return "";
+    std::string target(info.u.val_size, '\0');
+    if (H5Lget_val(f, path.c_str(), target.data(), target.size(), H5P_DEFAULT) < 0) return "";
+    target.resize(std::strlen(target.c_str()));
+    return target;
+}
+
+/// The number of chunks of the object header at `path`.
+unsigned headerChunks(hid_t f, const std::string& path) {
+    H5O_info_t info{};
+    EXPECT_GE(H5Oget_info_by_name2(f, path.c_str(), &info, H5O_INFO_HDR, H5P_DEFAULT), 0) << path;
+    return info.hdr.nchunks;
+}
+
 std::vector<hsize_t> chunkOf(hid_t f, const std::string& path) {
     Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
     PropertyList p(H5Dget_create_plist(d.get()));
@@ -313,20 +333,40 @@ TEST_F(H5mdTest, WritesTheH5mdLayout) {
     EXPECT_EQ(readRaw<double>(id, "/parameters/dt", H5T_NATIVE_DOUBLE), (std::vector<double>{1e-4}));
     EXPECT_EQ(readRaw<double>(id, "/parameters/box", H5T_NATIVE_DOUBLE), (std::vector<double>{100.0, 50.0}));
 
-    // checkpoint
+    // the count of complete frames
+    EXPECT_EQ(readRawAttribute<std::int64_t>(id, "/particles/all", "frames", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{3}));
+
+    // checkpoint: the first one goes to slot 0, which /checkpoint names and mirrors
     const Checkpoint c = sampleCheckpoint(n, 200);
-    EXPECT_EQ(readRawAttribute<std::int64_t>(id, "/checkpoint", "step", H5T_NATIVE_INT64),
-              (std::vector<std::int64_t>{200}));
-    EXPECT_EQ(readRawAttribute<double>(id, "/checkpoint", "time", H5T_NATIVE_DOUBLE), (std::vector<double>{c.time}));
-    EXPECT_EQ(readRawAttribute<double>(id, "/checkpoint", "dt", H5T_NATIVE_DOUBLE), (std::vector<double>{c.dt}));
-    EXPECT_EQ(readRawAttribute<std::int32_t>(id, "/checkpoint", "precision_bits", H5T_NATIVE_INT32),
-              (std::vector<std::int32_t>{32}));
+    EXPECT_EQ(readRawAttribute<std::int32_t>(id, "/checkpoint", "slot", H5T_NATIVE_INT32),
+              (std::vector<std::int32_t>{0}));
+    for (const std::string object : {"/checkpoint", "/checkpoint/slot0"}) {
+        SCOPED_TRACE(object);
+        EXPECT_EQ(readRawAttribute<std::int64_t>(id, object, "step", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{200}));
+        EXPECT_EQ(readRawAttribute<double>(id, object, "time", H5T_NATIVE_DOUBLE), (std::vector<double>{c.time}));
+        EXPECT_EQ(readRawAttribute<double>(id, object, "dt", H5T_NATIVE_DOUBLE), (std::vector<double>{c.dt}));
+        EXPECT_EQ(readRawAttribute<std::int32_t>(id, object, "precision_bits", H5T_NATIVE_INT32),
+                  (std::vector<std::int32_t>{32}));
+    }
+    EXPECT_EQ(readRawAttribute<std::int64_t>(id, "/checkpoint/slot1", "step", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{-1})); // never written
+    EXPECT_EQ(softLinkTarget(id, "/checkpoint/current"), "slot0");
+    for (const char* name : {"id", "x", "y", "dx", "dy", "ax", "ay", "radius", "inv_mass"}) {
+        SCOPED_TRACE(name);
+        EXPECT_EQ(softLinkTarget(id, std::string("/checkpoint/") + name), std::string("current/") + name);
+        for (const char* slot : {"/checkpoint/", "/checkpoint/slot0/", "/checkpoint/slot1/"}) {
+            const std::string path = slot + std::string(name);
+            EXPECT_EQ(detail::objectKind(id, path), H5I_DATASET) << path;
+            EXPECT_EQ(shapeOf(id, path), (std::vector<hsize_t>{n})) << path;
+            EXPECT_EQ(typeOf(id, path), std::make_pair(std::string_view(name) == "id" ? H5T_INTEGER : H5T_FLOAT,
+                                                       std::size_t{8})) << path;
+        }
+    }
     EXPECT_EQ(readRaw<std::int64_t>(id, "/checkpoint/id", H5T_NATIVE_INT64), c.id);
     EXPECT_TRUE(bitwiseEqual(readRaw<double>(id, "/checkpoint/x", H5T_NATIVE_DOUBLE), c.x));
-    for (const char* name : {"x", "y", "dx", "dy", "ax", "ay", "radius", "inv_mass"}) {
-        EXPECT_EQ(shapeOf(id, std::string("/checkpoint/") + name), (std::vector<hsize_t>{n})) << name;
-        EXPECT_EQ(typeOf(id, std::string("/checkpoint/") + name), std::make_pair(H5T_FLOAT, std::size_t{8}));
-    }
+    EXPECT_TRUE(bitwiseEqual(readRaw<double>(id, "/checkpoint/slot0/inv_mass", H5T_NATIVE_DOUBLE), c.inv_mass));
 }
 
 TEST_F(H5mdTest, LargeParticleCountsUseBoundedChunks) {
@@ -407,6 +447,171 @@ TEST_F(H5mdTest, ResumeDataIsTheCheckpointBitForBit) {
     EXPECT_TRUE(bitwiseEqual(c.ay, expected.ay));
     EXPECT_TRUE(bitwiseEqual(c.radius, expected.radius));
     EXPECT_TRUE(bitwiseEqual(c.inv_mass, expected.inv_mass));
+}
+
+// --- crash consistency ---------------------------------------------------------------------------
+
+/// Overwrites the scalar attribute <object>@<name> of an existing file.
+template <class T>
+void writeRawAttribute(const std::string& path, const std::string& object, const char* name, hid_t memory_type,
+                       T value) {
+    File f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    ASSERT_TRUE(f.valid());
+    detail::Object holder(H5Oopen(f.get(), object.c_str(), H5P_DEFAULT));
+    Attribute a(H5Aopen(holder.get(), name, H5P_DEFAULT));
+    ASSERT_TRUE(a.valid()) << object << "@" << name;
+    ASSERT_GE(H5Awrite(a.get(), memory_type, &value), 0);
+}
+
+/// Overwrites the whole dataset at `dataset` with `values`.
+void writeRawDoubles(const std::string& path, const std::string& dataset, const std::vector<double>& values) {
+    File f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    ASSERT_TRUE(f.valid());
+    Dataset d(H5Dopen2(f.get(), dataset.c_str(), H5P_DEFAULT));
+    ASSERT_TRUE(d.valid()) << dataset;
+    ASSERT_GE(H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+}
+
+void expectCheckpoint(const Checkpoint& c, const Checkpoint& expected) {
+    EXPECT_EQ(c.step, expected.step);
+    EXPECT_TRUE(bitwiseEqual(c.time, expected.time));
+    EXPECT_EQ(c.id, expected.id);
+    const std::vector<double>* got[] = {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass};
+    const std::vector<double>* want[] = {&expected.x,  &expected.y,  &expected.dx,     &expected.dy,
+                                         &expected.ax, &expected.ay, &expected.radius, &expected.inv_mass};
+    for (std::size_t a = 0; a < std::size(got); ++a) EXPECT_TRUE(bitwiseEqual(*got[a], *want[a])) << "array " << a;
+}
+
+void expectIoError(const std::function<void()>& call, const std::string& path, const std::string& text);
+
+TEST_F(H5mdTest, CheckpointsAlternateBetweenTwoSlotsAndAllocateNothing) {
+    const std::size_t n = 6;
+    const std::string path = file("slots.h5");
+    auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+    writer->writeFrame(sampleSnapshot(n, 0, 0));
+    hsize_t size_after_two = 0;
+    for (int k = 0; k < 6; ++k) {
+        writer->writeCheckpoint(sampleCheckpoint(n, 100 * k));
+        File f = openRaw(path);
+        EXPECT_EQ(readRawAttribute<std::int32_t>(f.get(), "/checkpoint", "slot", H5T_NATIVE_INT32),
+                  (std::vector<std::int32_t>{k % 2}));
+        EXPECT_EQ(softLinkTarget(f.get(), "/checkpoint/current"), k % 2 == 0 ? "slot0" : "slot1");
+        // The slot not named holds the checkpoint before, intact.
+        const std::string other = k % 2 == 0 ? "/checkpoint/slot1" : "/checkpoint/slot0";
+        EXPECT_EQ(readRawAttribute<std::int64_t>(f.get(), other, "step", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{k == 0 ? -1 : 100 * (k - 1)}));
+        if (k > 0) {
+            EXPECT_TRUE(bitwiseEqual(readRaw<double>(f.get(), other + "/x", H5T_NATIVE_DOUBLE),
+                                     sampleCheckpoint(n, 100 * (k - 1)).x));
+        }
+        // Every header a checkpoint or a frame count rewrites stays one chunk (rewritten in one
+        // piece), and checkpoints take no file space once both slots have held one.
+        for (const char* object : {"/checkpoint", "/checkpoint/slot0", "/checkpoint/slot1", "/particles/all"})
+            EXPECT_EQ(headerChunks(f.get(), object), 1u) << object;
+        hsize_t size = 0;
+        ASSERT_GE(H5Fget_filesize(f.get(), &size), 0);
+        if (k == 1) size_after_two = size;
+        if (k > 1) {
+            EXPECT_EQ(size, size_after_two) << "checkpoint " << k;
+        }
+        f.reset();
+        expectCheckpoint(readResumeData(path).checkpoint, sampleCheckpoint(n, 100 * k));
+    }
+    writer->close();
+}
+
+TEST_F(H5mdTest, AnUncommittedOrHalfCommittedCheckpointIsNeverTaken) {
+    // The states a kill can leave, made by hand: committed checkpoints at 100 (slot 0) and 200
+    // (slot 1), then the one of step 300 on its way into slot 0.
+    const std::size_t n = 5;
+    const std::string path = file("torn.h5");
+    auto writeBase = [&] {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+        writer->writeFrame(sampleSnapshot(n, 100, 1));
+        writer->writeCheckpoint(sampleCheckpoint(n, 100));
+        writer->writeFrame(sampleSnapshot(n, 200, 2));
+        writer->writeCheckpoint(sampleCheckpoint(n, 200));
+        writer->close();
+    };
+    const Checkpoint c200 = sampleCheckpoint(n, 200), c300 = sampleCheckpoint(n, 300);
+    auto fillSlot0With300 = [&] {
+        writeRawDoubles(path, "/checkpoint/slot0/x", c300.x);
+        writeRawDoubles(path, "/checkpoint/slot0/y", c300.y);
+        writeRawAttribute<std::int64_t>(path, "/checkpoint/slot0", "step", H5T_NATIVE_INT64, 300);
+    };
+    {
+        SCOPED_TRACE("killed while writing the slot: its arrays are new, its step is old");
+        writeBase();
+        writeRawDoubles(path, "/checkpoint/slot0/x", c300.x);
+        expectCheckpoint(readResumeData(path).checkpoint, c200);
+        // Resuming writes the next checkpoint into that slot again, not over the committed one.
+        auto writer = H5mdWriter::openForResume(path);
+        EXPECT_EQ(writer->frameCount(), 2);
+        writer->writeFrame(sampleSnapshot(n, 300, 3));
+        writer->writeCheckpoint(c300);
+        writer->close();
+        expectCheckpoint(readResumeData(path).checkpoint, c300);
+        File f = openRaw(path);
+        EXPECT_EQ(readRawAttribute<std::int64_t>(f.get(), "/checkpoint/slot1", "step", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{200}));
+    }
+    {
+        SCOPED_TRACE("killed while committing: the slot is named, the mirror still says 200");
+        writeBase();
+        fillSlot0With300();
+        writeRawAttribute<std::int32_t>(path, "/checkpoint", "slot", H5T_NATIVE_INT32, 0);
+        expectCheckpoint(readResumeData(path).checkpoint, c200);
+    }
+    {
+        SCOPED_TRACE("killed while committing: the mirror says 300, the old slot is named");
+        writeBase();
+        fillSlot0With300();
+        writeRawAttribute<std::int64_t>(path, "/checkpoint", "step", H5T_NATIVE_INT64, 300);
+        const Checkpoint c = readResumeData(path).checkpoint;
+        EXPECT_EQ(c.step, 300);
+        EXPECT_TRUE(bitwiseEqual(c.x, c300.x));
+        EXPECT_EQ(H5mdWriter::openForResume(path)->frameCount(), 2); // frames up to 300: both
+    }
+    {
+        SCOPED_TRACE("no slot holds the step that /checkpoint names");
+        writeBase();
+        writeRawAttribute<std::int64_t>(path, "/checkpoint", "step", H5T_NATIVE_INT64, 250);
+        expectIoError([&] { readResumeData(path); }, path, "inconsistent");
+        expectIoError([&] { H5mdWriter::openForResume(path); }, path, "inconsistent");
+    }
+}
+
+TEST_F(H5mdTest, RowsPastTheFrameCountAreNotFrames) {
+    // Killed after a frame's rows were flushed, before its count was: the rows are there, the
+    // count says they are not (and an index may point past the end of the file's allocation).
+    const std::size_t n = 4;
+    const std::string path = file("uncounted.h5");
+    {
+        auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+        for (int k = 0; k < 3; ++k) {
+            writer->writeFrame(sampleSnapshot(n, 100 * k, k));
+            writer->writeCheckpoint(sampleCheckpoint(n, 100 * k));
+        }
+        writer->close();
+    }
+    writeRawAttribute<std::int64_t>(path, "/particles/all", "frames", H5T_NATIVE_INT64, 2);
+    EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 100, 1).position);
+    EXPECT_EQ(readLastFrame(path).velocity, sampleSnapshot(n, 100, 1).velocity);
+    {
+        auto writer = H5mdWriter::openForResume(path); // the checkpoint is at 200: the count wins
+        EXPECT_EQ(writer->frameCount(), 2);
+        writer->writeFrame(sampleSnapshot(n, 200, 7));
+        writer->close();
+    }
+    File f = openRaw(path);
+    EXPECT_EQ(shapeOf(f.get(), "/particles/all/position/value"), (std::vector<hsize_t>{3, n, 2}));
+    EXPECT_EQ(readRawAttribute<std::int64_t>(f.get(), "/particles/all", "frames", H5T_NATIVE_INT64),
+              (std::vector<std::int64_t>{3}));
+    f.reset();
+    EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 200, 7).position);
+
+    writeRawAttribute<std::int64_t>(path, "/particles/all", "frames", H5T_NATIVE_INT64, 0);
+    expectIoError([&] { readLastFrame(path); }, path, "no frames");
 }
 
 TEST_F(H5mdTest, OpenForResumeDropsFramesAfterTheCheckpointAndAppends) {
@@ -508,6 +713,19 @@ TEST_F(H5mdTest, AFileLeftWithoutClosingIsReadableUpToItsLastFrame) {
     ASSERT_TRUE(WIFEXITED(status));
     ASSERT_EQ(WEXITSTATUS(status), 0);
 
+    // A version 2 superblock, whose "open for writing" flag no reader enforces (version 3 would
+    // make every reader refuse the file until `h5clear` is run).
+    {
+        std::ifstream in(path, std::ios::binary);
+        char signature[9] = {};
+        in.read(signature, sizeof signature);
+        EXPECT_EQ(std::string(signature, 8), "\x89HDF\r\n\x1a\n");
+        EXPECT_EQ(static_cast<int>(signature[8]), 2) << "superblock version";
+    }
+    if (fs::exists("/usr/bin/h5dump")) {
+        const std::string command = "/usr/bin/h5dump '" + path + "' > /dev/null 2>&1";
+        EXPECT_EQ(std::system(command.c_str()), 0);
+    }
     EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 100, 1).position);
     EXPECT_EQ(readResumeData(path).checkpoint.step, 100);
     auto writer = H5mdWriter::openForResume(path);
@@ -515,6 +733,121 @@ TEST_F(H5mdTest, AFileLeftWithoutClosingIsReadableUpToItsLastFrame) {
     writer->writeFrame(sampleSnapshot(n, 200, 2));
     writer->close();
     EXPECT_EQ(readLastFrame(path).velocity, sampleSnapshot(n, 200, 2).velocity);
+}
+
+/// Rows [0, frames) of the dataset at `path` (frames × the size of a row).
+std::vector<double> readRows(hid_t f, const std::string& path, hsize_t frames) {
+    Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
+    EXPECT_TRUE(d.valid()) << path;
+    if (!d.valid()) return {};
+    Dataspace space(H5Dget_space(d.get()));
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    std::vector<hsize_t> count(static_cast<std::size_t>(rank));
+    H5Sget_simple_extent_dims(space.get(), count.data(), nullptr);
+    EXPECT_GE(count[0], frames) << path;
+    count[0] = frames;
+    const std::vector<hsize_t> start(count.size(), 0);
+    std::size_t size = 1;
+    for (hsize_t c : count) size *= static_cast<std::size_t>(c);
+    std::vector<double> values(size);
+    if (size == 0) return values;
+    H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+    Dataspace memory(H5Screate_simple(rank, count.data(), nullptr));
+    EXPECT_GE(H5Dread(d.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, values.data()), 0)
+        << path << ": the counted rows do not read";
+    return values;
+}
+
+TEST_F(H5mdTest, WritersKilledAtRandomMomentsLeaveReadableResumableFiles) {
+    // Children write frames and checkpoints as fast as they can, so that a kill lands in HDF5's
+    // writes and flushes nearly every time, and are killed with SIGKILL a random delay after they
+    // created the file. Every file holds its counted frames intact, the checkpoint of a complete
+    // step, and resumes.
+    const std::size_t n = 40;
+    const unsigned seed = std::random_device{}();
+    std::mt19937 random(seed);
+    std::uniform_int_distribution<int> delay_us(0, 60000);
+    for (int trial = 0; trial < 30 && !HasFailure(); ++trial) {
+        const int delay = delay_us(random);
+        SCOPED_TRACE("seed " + std::to_string(seed) + ", trial " + std::to_string(trial) + ": killed after " +
+                     std::to_string(delay) + " us");
+        const std::string path = file("killed" + std::to_string(trial) + ".h5");
+        int created[2];
+        ASSERT_EQ(::pipe(created), 0);
+        const pid_t child = ::fork();
+        ASSERT_GE(child, 0);
+        if (child == 0) {
+            try {
+                auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+                if (::write(created[1], "c", 1) != 1) std::_Exit(3);
+                for (int k = 0;; ++k) {
+                    writer->writeFrame(sampleSnapshot(n, 10 * k, k));
+                    writer->writeCheckpoint(sampleCheckpoint(n, 10 * k));
+                }
+            } catch (...) {
+                std::_Exit(2);
+            }
+        }
+        ::close(created[1]);
+        char byte = 0;
+        const bool ready = ::read(created[0], &byte, 1) == 1;
+        ::close(created[0]);
+        if (ready) ::usleep(static_cast<useconds_t>(delay));
+        ::kill(child, SIGKILL);
+        int status = 0;
+        ASSERT_EQ(::waitpid(child, &status, 0), child);
+        ASSERT_TRUE(ready && WIFSIGNALED(status)) << "the writer failed: status " << status;
+
+        std::int64_t frames = 0;
+        try {
+            File f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+            ASSERT_TRUE(f.valid()) << "the killed file does not open";
+            const detail::Hdf5Context context(path);
+            frames = detail::committedFrames(context, f.get());
+            ASSERT_GE(frames, 0);
+            std::vector<double> position, velocity;
+            for (std::int64_t k = 0; k < frames; ++k) {
+                const Snapshot s = sampleSnapshot(n, 10 * k, static_cast<int>(k));
+                position.insert(position.end(), s.position.begin(), s.position.end());
+                velocity.insert(velocity.end(), s.velocity.begin(), s.velocity.end());
+            }
+            const auto rows = static_cast<hsize_t>(frames);
+            EXPECT_EQ(readRows(f.get(), "/particles/all/position/value", rows), position);
+            EXPECT_EQ(readRows(f.get(), "/particles/all/velocity/value", rows), velocity);
+            EXPECT_EQ(readRows(f.get(), "/observables/contact_count/value", rows).size(), rows);
+            f.reset();
+            if (frames == 0) continue;
+
+            const Snapshot last = sampleSnapshot(n, 10 * (frames - 1), static_cast<int>(frames - 1));
+            const LoadedFrame frame = readLastFrame(path);
+            EXPECT_EQ(frame.position, last.position);
+            EXPECT_EQ(frame.velocity, last.velocity);
+            // The checkpoint of the last frame, or of the one before (killed between the two).
+            ResumeData data;
+            try {
+                data = readResumeData(path);
+            } catch (const IoError&) {
+                EXPECT_EQ(frames, 1) << "no checkpoint, but " << frames << " frames";
+                continue;
+            }
+            const std::int64_t step = data.checkpoint.step;
+            EXPECT_TRUE(step == last.step || step == last.step - 10) << step << " for a last frame at " << last.step;
+            expectCheckpoint(data.checkpoint, sampleCheckpoint(n, step));
+
+            auto writer = H5mdWriter::openForResume(path);
+            EXPECT_EQ(writer->frameCount(), step / 10 + 1);
+            for (std::int64_t k = step / 10 + 1; k < step / 10 + 3; ++k) {
+                writer->writeFrame(sampleSnapshot(n, 10 * k, static_cast<int>(k)));
+                writer->writeCheckpoint(sampleCheckpoint(n, 10 * k));
+            }
+            writer->close();
+            const Snapshot appended = sampleSnapshot(n, step + 20, static_cast<int>(step / 10 + 2));
+            EXPECT_EQ(readLastFrame(path).position, appended.position);
+            expectCheckpoint(readResumeData(path).checkpoint, sampleCheckpoint(n, step + 20));
+        } catch (const std::exception& error) {
+            ADD_FAILURE() << error.what();
+        }
+    }
 }
 
 // --- readLastFrame -----------------------------------------------------------------------------

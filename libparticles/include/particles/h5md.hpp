@@ -7,11 +7,21 @@
 ///   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable)
 ///   /particles/all/velocity    likewise
 ///   /particles/all/id, radius, mass     fixed per particle, id order
+///   /particles/all@frames      the number of complete frames; rows past it (a run killed in the
+///                              middle of a frame) are not part of the trajectory
 ///   /observables/<name>        step, time, value [frames] for kinetic_energy, potential_energy,
 ///                              total_energy, max_overlap, contact_count
 ///   /parameters                scene (resolved TOML text), program_version, backend, threads, dt
-///   /checkpoint                the exact engine state at the last frame (for --resume)
-/// Every frame is flushed: a run killed at any moment leaves a file readable up to its last frame.
+///   /checkpoint                the exact engine state at the last frame (for --resume), in two
+///                              slots written alternately: slot0, slot1 each hold @step, @time,
+///                              @dt, @precision_bits and id, x, y, dx, dy, ax, ay, radius,
+///                              inv_mass [N]; /checkpoint@slot names the slot last committed
+///                              (written only once that slot is complete and flushed), and its
+///                              @step, @time, @dt, @precision_bits mirror the slot's; /checkpoint/
+///                              {id, x, …} are soft links into it (through /checkpoint/current)
+/// Every frame is flushed: a run killed at any moment leaves a file readable up to its last
+/// complete frame, with a checkpoint of a complete step (see h5md_writer.cpp for how). The objects
+/// are in the HDF5 1.10 formats under a version 2 superblock: reading takes HDF5 1.10 or later.
 
 #include <cstdint>
 #include <memory>

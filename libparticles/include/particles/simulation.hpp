@@ -86,8 +86,44 @@ struct TimeStepInfo {
     std::string governing;           ///< which contact sets t_c ("disk pair" or "wall")
 };
 
+/// One parallel run site of the execution profile: the k-th executor run of a phase within a step
+/// (the grid phase runs three times per step, plus nine reorder runs every `reorder_every` steps;
+/// contacts runs twice, index 0 the even colour and index 1 the odd). Times are summed over
+/// every run of the site since the last resetPhaseTimes().
+struct TaskRunProfile {
+    std::string phase;                   ///< "integrate", "grid", "contacts", "walls", "drag", "attractor"
+    int index = 0;                       ///< which run of the phase within one step, in order
+    std::int64_t runs = 0;               ///< times this site ran
+    std::vector<double> task_seconds;    ///< per task index: work of that task (unit: s); for contacts task t
+                                         ///< is stripe 2t + index, for walls and grid run 2 task s is stripe s
+    std::vector<double> task_min_seconds; ///< per task index: its shortest run (robust to preemption)
+    std::vector<double> thread_seconds;  ///< per thread slot (ExecutionProfile): work that thread did here
+    double wall_seconds = 0.0;           ///< run() called → run() returned (unit: s)
+    double span_seconds = 0.0;           ///< run() called → the last task's end
+    double busiest_seconds = 0.0;        ///< Σ over runs of the busiest thread's work in that run
+    double bookkeeping_seconds = 0.0;    ///< the profiler's own aggregation after each run (inside the phase time)
+};
+
+/// Opt-in execution profile (SimulationOptions::profile). Every task of every parallel phase is
+/// timed with steady_clock; scratch is indexed by task (stripe or chunk), never by thread, and the
+/// thread that ran each task is mapped to a slot only after the run, on the calling thread. The
+/// physics is untouched: results stay bitwise identical with the profile on or off.
+struct ExecutionProfile {
+    std::int64_t steps = 0;              ///< steps profiled
+    int concurrency = 0;                 ///< executor.concurrency(): the threads it was made with
+    int threads_seen = 0;                ///< distinct threads that ran at least one task
+    std::vector<TaskRunProfile> sites;   ///< in first-run order
+
+    /// Work per stripe of the contact loop summed over both colours, indexed by stripe (empty
+    /// without contacts).
+    std::vector<double> stripeSeconds() const;
+};
+
 struct SimulationOptions {
     bool force_dt = false;           ///< accept a dt above the stable limit (with a warning)
+    /// Time every task of every phase (executionProfile()). Off: the hot path is unchanged (one
+    /// branch per phase).
+    bool profile = false;
     int reorder_every = 16;          ///< steps between reordering the arrays by cell
     FrameLoader frame_loader;        ///< needed only by scenes with spawn = "file"
     /// Build from this state instead of spawning (resume): particles, masses and dt come from it;
@@ -131,7 +167,12 @@ public:
     virtual void restore(const Checkpoint& checkpoint) = 0;
 
     virtual const PhaseTimes& phaseTimes() const = 0;
+    /// Clears phaseTimes() and the execution profile.
     virtual void resetPhaseTimes() = 0;
+    /// The execution profile since the last resetPhaseTimes(); empty unless options.profile.
+    virtual const ExecutionProfile& executionProfile() const = 0;
+    /// The executor's worker count, as the engine uses it (Executor::concurrency()).
+    virtual int concurrency() const = 0;
 
     /// Grid layout, for `info` and the scaling tool (0 when the scene has no contacts).
     struct GridInfo {

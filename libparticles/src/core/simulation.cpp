@@ -10,12 +10,17 @@
 //   attractor   a += s·(p(t) − x) within its radius
 // Forces are evaluated at the end of a step, so between steps (x, d, a) belong to the same
 // instant and observers can report the step-centred velocity d/dt + ½·(a+g)·dt.
+//
+// Profile (SimulationOptions::profile, for `particles scale`): the stages run their tasks through
+// a TaskProfiler, an Executor that forwards to the real one and times every task. Off, the stages
+// call the executor itself through the same pointer: one branch per stage, nothing per task.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <thread>
 #include <unistd.h>
 
 #include "core/particle_store.hpp"
@@ -75,11 +80,129 @@ SpawnedParticles fromCheckpoint(const Checkpoint& c) {
     return out;
 }
 
+const char* stageName(Stage stage) {
+    switch (stage) {
+    case Stage::Integrate: return "integrate";
+    case Stage::Grid: return "grid";
+    case Stage::Contacts: return "contacts";
+    case Stage::Walls: return "walls";
+    case Stage::Drag: return "drag";
+    case Stage::Attractor: return "attractor";
+    }
+    return "?";
+}
+
+/// The opt-in profile (SimulationOptions::profile): an Executor that forwards to the real one and
+/// times each task. The engine names the phase before each stage (enter()); the k-th run() after
+/// that is site (phase, k). Per-task scratch is indexed by task; the thread that ran a task is
+/// recorded with it and mapped to a slot after the run, on the calling thread, so nothing is
+/// shared between tasks. Nothing here touches the physics: the tasks and their order are the
+/// engine's own.
+class TaskProfiler final : public Executor {
+public:
+    explicit TaskProfiler(Executor& inner) : m_inner(inner) { reset(); }
+
+    int concurrency() const override { return m_inner.concurrency(); }
+    std::string_view name() const override { return m_inner.name(); }
+
+    void enter(Stage stage) {
+        m_stage = stage;
+        m_ordinal = 0;
+    }
+    void countStep() { ++m_profile.steps; }
+    void reset() {
+        m_profile = {};
+        m_profile.concurrency = m_inner.concurrency();
+        m_threads.clear();
+        m_site_of.clear();
+    }
+    const ExecutionProfile& profile() const { return m_profile; }
+
+    void run(int task_count, TaskFunction fn) override {
+        if (task_count <= 0) return m_inner.run(task_count, fn);
+        m_task_seconds.resize(task_count);
+        m_task_end.resize(task_count);
+        m_task_thread.resize(task_count);
+        const auto start = Clock::now();
+        auto timed = [&](int i) {
+            const auto a = Clock::now();
+            fn(i);
+            const auto b = Clock::now();
+            m_task_seconds[i] = seconds(a, b);
+            m_task_end[i] = b;
+            m_task_thread[i] = std::this_thread::get_id();
+        };
+        m_inner.parallelFor(task_count, timed);
+        const auto end = Clock::now();
+
+        TaskRunProfile& site = siteFor(m_stage, m_ordinal++);
+        if (site.task_seconds.size() < static_cast<std::size_t>(task_count)) {
+            site.task_seconds.resize(task_count, 0.0);
+            site.task_min_seconds.resize(task_count, std::numeric_limits<double>::infinity());
+        }
+        m_run_busy.assign(m_threads.size(), 0.0);
+        auto last_end = start;
+        std::size_t slot = 0;
+        for (int i = 0; i < task_count; ++i) {
+            site.task_seconds[i] += m_task_seconds[i];
+            site.task_min_seconds[i] = std::min(site.task_min_seconds[i], m_task_seconds[i]);
+            last_end = std::max(last_end, m_task_end[i]);
+            if (slot >= m_threads.size() || m_threads[slot] != m_task_thread[i]) slot = slotOf(m_task_thread[i]);
+            m_run_busy[slot] += m_task_seconds[i];
+        }
+        if (site.thread_seconds.size() < m_threads.size()) site.thread_seconds.resize(m_threads.size(), 0.0);
+        double busiest = 0.0;
+        for (std::size_t k = 0; k < m_run_busy.size(); ++k) {
+            site.thread_seconds[k] += m_run_busy[k];
+            busiest = std::max(busiest, m_run_busy[k]);
+        }
+        ++site.runs;
+        site.wall_seconds += seconds(start, end);
+        site.span_seconds += seconds(start, last_end);
+        site.busiest_seconds += busiest;
+        site.bookkeeping_seconds += seconds(end, Clock::now());
+    }
+
+private:
+    std::size_t slotOf(std::thread::id id) {
+        for (std::size_t k = 0; k < m_threads.size(); ++k)
+            if (m_threads[k] == id) return k;
+        m_threads.push_back(id);
+        m_run_busy.push_back(0.0);
+        m_profile.threads_seen = static_cast<int>(m_threads.size());
+        return m_threads.size() - 1;
+    }
+
+    TaskRunProfile& siteFor(Stage stage, int ordinal) {
+        const int key = static_cast<int>(stage) * 1024 + std::min(ordinal, 1023);
+        for (const auto& [k, index] : m_site_of)
+            if (k == key) return m_profile.sites[index];
+        m_site_of.emplace_back(key, m_profile.sites.size());
+        TaskRunProfile& site = m_profile.sites.emplace_back();
+        site.phase = stageName(stage);
+        site.index = ordinal;
+        return site;
+    }
+
+    Executor& m_inner;
+    Stage m_stage = Stage::Integrate;
+    int m_ordinal = 0;
+    ExecutionProfile m_profile;
+    std::vector<std::pair<int, std::size_t>> m_site_of; // (stage·1024 + ordinal, index into sites)
+    std::vector<std::thread::id> m_threads;              // slot → thread
+    std::vector<double> m_task_seconds;                  // per task of the current run
+    std::vector<Clock::time_point> m_task_end;
+    std::vector<std::thread::id> m_task_thread;
+    std::vector<double> m_run_busy;                      // per slot, the current run
+};
+
 template <class Real>
 class Engine final : public Simulation {
 public:
     Engine(const Scene& scene, Executor& executor, const SimulationOptions& options, std::vector<std::string>* warnings)
         : m_scene(scene), m_executor(executor), m_options(options) {
+        if (options.profile) m_profiler = std::make_unique<TaskProfiler>(executor);
+        m_phase_executor = m_profiler ? static_cast<Executor*>(m_profiler.get()) : &m_executor;
         const std::size_t estimate = estimateMemoryBytes(scene);
         const std::size_t memory = physicalMemoryBytes();
         if (memory > 0 && estimate > memory)
@@ -135,7 +258,7 @@ public:
             m_store.dx[i] -= (ax + gx) * half_dt2;
             m_store.dy[i] -= (ay + gy) * half_dt2;
         }
-        m_times = {};
+        resetPhaseTimes();
     }
 
     void advance(std::int64_t steps) override {
@@ -151,7 +274,15 @@ public:
     const Scene& scene() const override { return m_scene; }
     const TimeStepInfo& timeStepInfo() const override { return m_time_step; }
     const PhaseTimes& phaseTimes() const override { return m_times; }
-    void resetPhaseTimes() override { m_times = {}; }
+    void resetPhaseTimes() override {
+        m_times = {};
+        if (m_profiler) m_profiler->reset();
+    }
+    const ExecutionProfile& executionProfile() const override {
+        static const ExecutionProfile empty;
+        return m_profiler ? m_profiler->profile() : empty;
+    }
+    int concurrency() const override { return m_executor.concurrency(); }
 
     std::vector<std::string> pipeline() const override {
         std::vector<std::string> lines;
@@ -396,6 +527,10 @@ private:
     }
 
     void stepOnce() {
+        if (m_profiler) {
+            m_profiler->countStep();
+            m_profiler->enter(Stage::Integrate);
+        }
         auto t0 = Clock::now();
         integrate();
         auto t1 = Clock::now();
@@ -413,7 +548,7 @@ private:
         auto& p = m_store;
         const int chunks = std::max(1, chunkCount(n));
         auto run = [&](auto has_accel, auto threshold) {
-            m_executor.parallelFor(chunks, [&](int chunk) {
+            phaseExecutor().parallelFor(chunks, [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
                 m_chunk_ok[chunk] = integrateRange<Real, decltype(has_accel)::value, decltype(threshold)::value>(
                     p.x.data(), p.y.data(), p.dx.data(), p.dy.data(), p.ax.data(), p.ay.data(), begin, end, dt2, gx, gy,
@@ -469,11 +604,12 @@ private:
 
     void computeForces(bool reorder) {
         for (Stage stage : m_pipeline) {
+            if (m_profiler) m_profiler->enter(stage);
             const auto t0 = Clock::now();
             switch (stage) {
             case Stage::Integrate: continue; // runs at the start of the next step
             case Stage::Grid:
-                m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), m_executor);
+                m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), phaseExecutor());
                 if (reorder) reorderByCell();
                 m_times.grid += seconds(t0, Clock::now());
                 break;
@@ -506,7 +642,7 @@ private:
         const int chunks = std::max(1, chunkCount(n));
         auto gather = [&](auto& array, auto& alt) {
             alt.resize(n);
-            m_executor.parallelFor(chunks, [&](int chunk) {
+            phaseExecutor().parallelFor(chunks, [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
                 for (std::size_t k = begin; k < end; ++k) alt[k] = array[order[k]];
             });
@@ -515,11 +651,11 @@ private:
         for (auto* array : {&m_store.x, &m_store.y, &m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass})
             gather(*array, m_alt_real);
         gather(m_store.id, m_alt_index);
-        m_executor.parallelFor(chunks, [&](int chunk) {
+        phaseExecutor().parallelFor(chunks, [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             for (std::size_t k = begin; k < end; ++k) m_store.index_of_id[m_store.id[k]] = static_cast<std::uint32_t>(k);
         });
-        m_grid.markSorted(m_executor);
+        m_grid.markSorted(phaseExecutor());
     }
 
     void contacts() {
@@ -536,7 +672,7 @@ private:
         const SpringDamper<Real> law{static_cast<Real>(m_scene.contacts.stiffness),
                                      static_cast<Real>(m_scene.contacts.damping), m_scene.contacts.clamp};
         const Real inv_dt = static_cast<Real>(1.0 / m_dt);
-        runStriped(m_executor, m_grid.stripeCount(), [&](int s) {
+        runStriped(phaseExecutor(), m_grid.stripeCount(), [&](int s) {
             forEachTouchingPairInStripe(m_grid, s, x, y, radius,
                                         [&](std::uint32_t i, std::uint32_t j, Real rx, Real ry, Real d2, Real S) {
                                             const auto g = contactGeometry(rx, ry, d2, S, ids[i], ids[j]);
@@ -554,7 +690,7 @@ private:
     template <class Body>
     void perParticle(Body&& body) {
         const std::size_t n = m_store.size();
-        m_executor.parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
+        phaseExecutor().parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             for (std::size_t i = begin; i < end; ++i) body(i);
         });
@@ -582,7 +718,7 @@ private:
         const int nu = m_grid.nu(), nv = m_grid.nv();
         const std::uint32_t* start = m_grid.cellStart();
         const std::uint32_t* items = m_grid.items();
-        m_executor.parallelFor(m_grid.stripeCount(), [&](int s) {
+        phaseExecutor().parallelFor(m_grid.stripeCount(), [&](int s) {
             for (int cu = m_grid.stripeColumnBegin(s); cu < m_grid.stripeColumnBegin(s + 1); ++cu) {
                 const std::size_t column = static_cast<std::size_t>(cu) * nv;
                 auto visitCells = [&](std::size_t c0, std::size_t c1) {
@@ -634,8 +770,13 @@ private:
         });
     }
 
+    /// The executor of the step's phases: the profiler when options.profile, else the executor.
+    Executor& phaseExecutor() { return *m_phase_executor; }
+
     Scene m_scene;
     Executor& m_executor;
+    std::unique_ptr<TaskProfiler> m_profiler;
+    Executor* m_phase_executor = nullptr;
     SimulationOptions m_options;
     TimeStepInfo m_time_step;
     double m_dt = 0.0;
@@ -653,6 +794,19 @@ private:
 
 } // namespace
 } // namespace detail
+
+std::vector<double> ExecutionProfile::stripeSeconds() const {
+    std::vector<double> out;
+    for (const auto& site : sites) {
+        if (site.phase != "contacts" || site.index > 1) continue;
+        for (std::size_t t = 0; t < site.task_seconds.size(); ++t) {
+            const std::size_t stripe = 2 * t + static_cast<std::size_t>(site.index);
+            if (out.size() <= stripe) out.resize(stripe + 1, 0.0);
+            out[stripe] += site.task_seconds[t];
+        }
+    }
+    return out;
+}
 
 std::size_t estimateMemoryBytes(const Scene& scene) {
     return detail::countParticles(scene) * detail::bytesPerParticle(scene) + (1u << 16);

@@ -8,8 +8,14 @@
 //   - time-independent: a dataset [N, 2] (or [N]).
 // Any stored numeric type is read through H5T_NATIVE_DOUBLE: HDF5 converts float32 and integers.
 // The particle group is /particles/all when present, else the first group under /particles in
-// name order.
+// name order. The last frame of an element is the last row that its value, step and time (where
+// they are series) all hold; in our own files it is also at most /particles/all@frames, the count
+// of complete frames (a run killed in the middle of a frame leaves rows past it).
+//
+// readResumeData() reads the committed checkpoint slot (hdf5_handle.hpp, "what the writer and the
+// readers of our own trajectories share").
 
+#include <algorithm>
 #include <cstdint>
 #include <iterator>
 #include <string>
@@ -89,8 +95,10 @@ std::string particleGroup(const Hdf5Context& context, hid_t file) {
 
 /// A per-particle element's last value: `components` = 2 for [N, 2] vectors, 1 for [N] scalars.
 /// Returns an empty vector when the element is absent (and `required` is false).
+/// `frame_limit` caps the frames counted (-1: no cap).
 std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const std::string& element,
-                                  int components, bool required, hsize_t* particle_count) {
+                                  int components, bool required, std::int64_t frame_limit,
+                                  hsize_t* particle_count) {
     const H5I_type_t kind = detail::objectKind(file, element);
     std::string path = element;
     bool time_dependent = false;
@@ -122,7 +130,19 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
         context.invalid("'" + path + "': dimension " + std::to_string(dims.back()) +
                         " not supported (particles is 2D)");
     }
-    if (time_dependent && dims[0] == 0) context.invalid("'" + path + "' has no frames");
+    hsize_t frames = time_dependent ? dims[0] : 0;
+    if (time_dependent) {
+        // A frame is complete when every part of the element holds it.
+        for (const char* part : {"/step", "/time"}) {
+            const std::string part_path = element + part;
+            if (detail::objectKind(file, part_path) != H5I_DATASET) continue;
+            const Dataset series = openDataset(context, file, part_path);
+            const auto part_dims = detail::dimensions(context, series.get(), part_path);
+            if (part_dims.size() == 1) frames = std::min(frames, part_dims[0]); // not a scalar (fixed step)
+        }
+        if (frame_limit >= 0) frames = std::min(frames, static_cast<hsize_t>(frame_limit));
+        if (frames == 0) context.invalid("'" + path + "' has no frames");
+    }
 
     const hsize_t n = dims[time_dependent ? 1 : 0];
     if (*particle_count == 0 && required) *particle_count = n;
@@ -139,7 +159,7 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
             "read", path);
         return values;
     }
-    const hsize_t start[3] = {dims[0] - 1, 0, 0};
+    const hsize_t start[3] = {frames - 1, 0, 0};
     const hsize_t count[3] = {1, n, static_cast<hsize_t>(components)};
     const Dataspace file_space(context.check(H5Dget_space(dataset.get()), "get the dataspace of", path));
     context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
@@ -164,13 +184,9 @@ ResumeData readResumeData(const std::string& path) {
     for (const char* name : {"scene", "backend", "threads", "dt", "box"}) {
         if (detail::objectKind(f, std::string("/parameters/") + name) != H5I_DATASET) noCheckpoint(context);
     }
-    for (const char* name : {"step", "time", "dt", "precision_bits"}) {
-        if (!detail::attributeExists(f, "/checkpoint", name)) noCheckpoint(context);
-    }
-    if (detail::objectKind(f, "/checkpoint/id") != H5I_DATASET) noCheckpoint(context);
-    for (const char* name : kArrays) {
-        if (detail::objectKind(f, std::string("/checkpoint/") + name) != H5I_DATASET) noCheckpoint(context);
-    }
+    const int slot = detail::committedCheckpointSlot(context, f);
+    if (slot < 0) noCheckpoint(context);
+    const std::string base = detail::kCheckpointSlots[static_cast<std::size_t>(slot)];
 
     ResumeData data;
     RunParameters& p = data.parameters;
@@ -182,15 +198,15 @@ ResumeData readResumeData(const std::string& path) {
     p.box = {box[0], box[1]};
 
     Checkpoint& c = data.checkpoint;
-    c.step = detail::readAttribute<std::int64_t>(context, f, "/checkpoint", "step", H5T_NATIVE_INT64);
-    c.time = detail::readAttribute<double>(context, f, "/checkpoint", "time", H5T_NATIVE_DOUBLE);
-    c.dt = detail::readAttribute<double>(context, f, "/checkpoint", "dt", H5T_NATIVE_DOUBLE);
-    c.precision_bits = detail::readAttribute<int>(context, f, "/checkpoint", "precision_bits", H5T_NATIVE_INT);
-    c.id = readVector<std::int64_t>(context, f, "/checkpoint/id", H5T_NATIVE_INT64, -1);
+    c.step = detail::readAttribute<std::int64_t>(context, f, base, "step", H5T_NATIVE_INT64);
+    c.time = detail::readAttribute<double>(context, f, base, "time", H5T_NATIVE_DOUBLE);
+    c.dt = detail::readAttribute<double>(context, f, base, "dt", H5T_NATIVE_DOUBLE);
+    c.precision_bits = detail::readAttribute<int>(context, f, base, "precision_bits", H5T_NATIVE_INT);
+    c.id = readVector<std::int64_t>(context, f, base + "/id", H5T_NATIVE_INT64, -1);
     const auto n = static_cast<long long>(c.id.size());
     std::vector<double>* arrays[] = {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass};
     for (std::size_t a = 0; a < std::size(arrays); ++a)
-        *arrays[a] = readVector<double>(context, f, std::string("/checkpoint/") + kArrays[a], H5T_NATIVE_DOUBLE, n);
+        *arrays[a] = readVector<double>(context, f, base + "/" + kArrays[a], H5T_NATIVE_DOUBLE, n);
     return data;
 }
 
@@ -201,12 +217,14 @@ LoadedFrame readLastFrame(const std::string& path) {
     const hid_t f = file.get();
     const std::string group = particleGroup(context, f);
 
+    // Our own trajectories count their complete frames; another writer's file has no count.
+    const std::int64_t limit = group == detail::kFrameCountGroup ? detail::committedFrames(context, f) : -1;
     LoadedFrame frame;
     hsize_t n = 0;
-    frame.position = readLastValue(context, f, group + "/position", 2, true, &n);
-    frame.velocity = readLastValue(context, f, group + "/velocity", 2, false, &n);
-    frame.radius = readLastValue(context, f, group + "/radius", 1, false, &n);
-    frame.mass = readLastValue(context, f, group + "/mass", 1, false, &n);
+    frame.position = readLastValue(context, f, group + "/position", 2, true, limit, &n);
+    frame.velocity = readLastValue(context, f, group + "/velocity", 2, false, limit, &n);
+    frame.radius = readLastValue(context, f, group + "/radius", 1, false, limit, &n);
+    frame.mass = readLastValue(context, f, group + "/mass", 1, false, limit, &n);
     return frame;
 }
 

@@ -3,6 +3,7 @@
 //
 // File layout written here (N particles, F frames):
 //   /h5md                       @version int32[2] = [1, 1]; author/@name; creator/@name, @version
+//   /particles/all              @frames int64: the number of complete frames (see below)
 //   /particles/all/box          @dimension int32 = 2, @boundary str[2] = ["none", "none"],
 //                               edges float64[2]
 //   /particles/all/position     step int64[F], time float64[F], value float64[F, N, 2]
@@ -13,17 +14,41 @@
 //   /parameters                 scene, program_version, backend (strings), threads int32,
 //                               dt float64, box float64[2]  (scalar datasets: the scene text may
 //                               exceed the 64 KiB that an attribute can hold)
-//   /checkpoint                 @step int64, @time, @dt float64, @precision_bits int32;
+//   /checkpoint/slot0, slot1    two copies of the exact state, written alternately, each with
+//                               @step int64, @time, @dt float64, @precision_bits int32;
 //                               id int64[N] and x, y, dx, dy, ax, ay, radius, inv_mass float64[N]
-//                               in the engine's memory order
+//                               in the engine's memory order (contiguous, allocated at creation)
+//   /checkpoint                 @slot int32: the committed slot; @step, @time, @dt,
+//                               @precision_bits: that slot's, mirrored; current: soft link to
+//                               that slot; id, x, …, inv_mass: soft links to current/<name>, so
+//                               that /checkpoint reads as one state (h5py, scripts/check_h5md.py)
 //
-// Crash safety. Every frame and every checkpoint ends with H5Fflush, so a run killed between two
-// writes leaves a file readable up to its last frame. The file format is bounded below by
-// HDF5 1.8 (H5F_LIBVER_V18): a 1.10-format superblock (v3) carries "file open for writing" flags,
-// and a file not closed cleanly would then be refused by every reader until `h5clear` is run.
-// The caller writes a frame, then the checkpoint of the same step; a run killed between the two
-// (or in the middle of a frame) leaves frames past the checkpoint, or series of unequal length,
-// and openForResume() cuts every series back to the frames up to the checkpoint's step.
+// Crash safety: a run killed at any moment (SIGKILL; not a power loss, nothing is fsync'ed)
+// leaves a file that reads back up to its last complete frame, with the checkpoint of a complete
+// step. HDF5 is not journaled: a flush writes its blocks one by one, and a kill in the middle of
+// one leaves some of them. Hence:
+// - Every update takes two flushes: first the data, where no reader of the committed state looks
+//   (a new frame's rows, the uncommitted checkpoint slot), then the commit (/particles/all@frames;
+//   /checkpoint@slot with its mirror and link), which rewrites one small object header in place.
+//   Every object and attribute that a frame or a checkpoint writes is created with the file, in
+//   headers sized to stay one chunk, so that nothing moves later and no allocation is needed.
+// - The metadata cache never evicts (detail::writerAccess()): nothing reaches the file between
+//   two flushes.
+// - The superblock is version 2 (format bounds from H5F_LIBVER_V18 at creation): a version 3
+//   superblock carries "file open for writing" flags, and every non-SWMR reader would refuse a
+//   file that was not closed until `h5clear` is run. The objects take the 1.10 formats
+//   (H5Fset_libver_bounds after the superblock is made), for the chunk index of the series: an
+//   extensible array, to which a frame adds entries and blocks but where the entries of earlier
+//   frames never move. The 1.8 index, a version 1 B-tree, splits nodes in place as it grows; a
+//   kill between the writes of a split lost the index of every earlier frame.
+// - File space comes in large blocks (detail::writerAccess()), so what a flush references lies
+//   mostly within the end-of-allocation already recorded; openForResume() extends that to the
+//   end of the file before it cuts rows (H5Fincrement_filesize).
+// Readers (readLastFrame, openForResume) take the first @frames rows of every series, and the
+// checkpoint slot that detail::committedCheckpointSlot() finds. The caller writes a frame, then
+// the checkpoint of the same step; a run killed between the two leaves frames past the
+// checkpoint, and openForResume() cuts every series back to the frames up to the checkpoint's
+// step. Rows past @frames in a killed file may not read at all (h5py reading a whole series).
 //
 // Time series are chunked and extendable along frames. Per-particle values use chunks of one
 // frame by at most 65536 particles (1 MiB of float64 pairs): a frame is written as whole chunks
@@ -35,7 +60,8 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
-#include <limits>
+#include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -58,12 +84,14 @@ constexpr hsize_t kParticleChunk = 65536;
 constexpr hsize_t kScalarChunk = 1024;
 constexpr const char* kPositionPath = "/particles/all/position";
 constexpr const char* kVelocityPath = "/particles/all/velocity";
-constexpr const char* kCheckpointPath = "/checkpoint";
+constexpr const char* kCheckpointPath = detail::kCheckpointGroup;
+constexpr const char* kCurrentLink = "current";
 constexpr std::array<const char*, 4> kRealObservables{"kinetic_energy", "potential_energy",
                                                       "total_energy", "max_overlap"};
 constexpr const char* kCountObservable = "contact_count";
 constexpr std::array<const char*, 8> kCheckpointArrays{"x", "y", "dx", "dy", "ax", "ay",
                                                        "radius", "inv_mass"};
+static_assert(detail::kCheckpointDatasets.size() == 1 + kCheckpointArrays.size());
 
 std::string observablePath(const char* name) { return std::string("/observables/") + name; }
 
@@ -158,6 +186,27 @@ Dataset createExtendable(const Hdf5Context& context, hid_t file, const std::stri
                                  "create dataset", path));
 }
 
+/// Group creation properties: links stored in the group's own header (compact storage, rather
+/// than a heap and a B-tree), and a first header chunk with room for `room` small messages
+/// (links and scalar attributes), so that the header never needs a second chunk.
+PropertyList compactGroup(const Hdf5Context& context, const char* path, unsigned room) {
+    PropertyList create(context.check(H5Pcreate(H5P_GROUP_CREATE), "create a property list"));
+    context.checkStatus(H5Pset_link_phase_change(create.get(), 32, 30), "set the link storage of", path);
+    context.checkStatus(H5Pset_est_link_info(create.get(), room, 16), "set the link storage of", path);
+    return create;
+}
+
+/// Creates @step, @time, @dt and @precision_bits of `checkpoint` on the group `object`.
+void writeStateAttributes(const Hdf5Context& context, hid_t file, const std::string& object,
+                          const Checkpoint& checkpoint) {
+    const Dataspace scalar = scalarSpace(context);
+    const std::int32_t bits = checkpoint.precision_bits;
+    writeAttribute(context, file, object, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, scalar.get(), &checkpoint.step);
+    writeAttribute(context, file, object, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, scalar.get(), &checkpoint.time);
+    writeAttribute(context, file, object, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, scalar.get(), &checkpoint.dt);
+    writeAttribute(context, file, object, "precision_bits", H5T_STD_I32LE, H5T_NATIVE_INT32, scalar.get(), &bits);
+}
+
 TimeSeries namedSeries(const std::string& path, int frame_rank) {
     TimeSeries series;
     series.path = path;
@@ -228,9 +277,9 @@ void setFrames(const Hdf5Context& context, hid_t dataset, const std::string& nam
 class FileWriter final : public H5mdWriter {
 public:
     FileWriter(Hdf5Context context, File file, hsize_t particle_count, std::int64_t frames,
-               std::vector<TimeSeries> series)
+               std::vector<TimeSeries> series, int committed_slot)
         : m_context(std::move(context)), m_file(std::move(file)), m_particle_count(particle_count),
-          m_frames(frames), m_series(std::move(series)) {}
+          m_frames(frames), m_series(std::move(series)), m_slot(committed_slot) {}
 
     ~FileWriter() override {
         detail::ErrorPrintingOff quiet;
@@ -267,8 +316,17 @@ public:
             }
             append(m_series[s], snapshot.step, snapshot.time, type, value);
         }
+        // The rows first, then the count that makes them part of the trajectory.
         flush();
-        ++m_frames;
+        const std::int64_t frames = m_frames + 1;
+        {
+            const Group group(m_context.check(H5Gopen2(m_file.get(), detail::kFrameCountGroup, H5P_DEFAULT),
+                                              "open group", detail::kFrameCountGroup));
+            putAttribute(group.get(), detail::kFrameCountGroup, detail::kFrameCountAttribute, H5T_STD_I64LE,
+                         H5T_NATIVE_INT64, &frames);
+        }
+        flush();
+        m_frames = frames;
     }
 
     void writeCheckpoint(const Checkpoint& checkpoint) override {
@@ -289,18 +347,33 @@ public:
                                   std::to_string(n));
             }
         }
-        // The arrays first, the step last: the attributes name the state the arrays hold.
-        putArray("id", H5T_STD_I64LE, H5T_NATIVE_INT64, checkpoint.id.data());
+        // 1. The slot not committed: its arrays and its own attributes, flushed. A kill before the
+        //    flush ends leaves it incomplete, but no reader takes it: /checkpoint still names the other.
+        const std::int32_t target = m_slot == 0 ? 1 : 0;
+        const std::string slot = detail::kCheckpointSlots[static_cast<std::size_t>(target)];
+        putArray(slot, "id", H5T_NATIVE_INT64, checkpoint.id.data());
         for (std::size_t a = 0; a < arrays.size(); ++a)
-            putArray(kCheckpointArrays[a], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, arrays[a]->data());
-        const std::int32_t bits = checkpoint.precision_bits;
-        const Group group(m_context.check(H5Gopen2(m_file.get(), kCheckpointPath, H5P_DEFAULT),
-                                          "open group", kCheckpointPath));
-        putAttribute(group.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &checkpoint.time);
-        putAttribute(group.get(), "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &checkpoint.dt);
-        putAttribute(group.get(), "precision_bits", H5T_STD_I32LE, H5T_NATIVE_INT32, &bits);
-        putAttribute(group.get(), "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &checkpoint.step);
+            putArray(slot, kCheckpointArrays[a], H5T_NATIVE_DOUBLE, arrays[a]->data());
+        putStateAttributes(slot, checkpoint);
         flush();
+
+        // 2. The commit: /checkpoint names the slot and mirrors its attributes, flushed.
+        {
+            const Group group(m_context.check(H5Gopen2(m_file.get(), kCheckpointPath, H5P_DEFAULT),
+                                              "open group", kCheckpointPath));
+            putAttribute(group.get(), kCheckpointPath, "slot", H5T_STD_I32LE, H5T_NATIVE_INT32, &target);
+            const std::string link = std::string(kCheckpointPath) + "/" + kCurrentLink;
+            const htri_t exists = H5Lexists(group.get(), kCurrentLink, H5P_DEFAULT);
+            m_context.checkStatus(exists, "look up link", link);
+            if (exists > 0)
+                m_context.checkStatus(H5Ldelete(group.get(), kCurrentLink, H5P_DEFAULT), "delete link", link);
+            const std::string name = slot.substr(slot.rfind('/') + 1);
+            m_context.checkStatus(H5Lcreate_soft(name.c_str(), group.get(), kCurrentLink, H5P_DEFAULT, H5P_DEFAULT),
+                                  "create link", link);
+        }
+        putStateAttributes(kCheckpointPath, checkpoint);
+        flush();
+        m_slot = target;
     }
 
     std::int64_t frameCount() const override { return m_frames; }
@@ -354,35 +427,36 @@ private:
                   value_type, value);
     }
 
-    /// Writes /checkpoint/<name> in place, creating it on the first checkpoint.
-    void putArray(const char* name, hid_t file_type, hid_t memory_type, const void* data) {
-        const std::string path = std::string(kCheckpointPath) + "/" + name;
+    /// Overwrites <slot>/<name>, a dataset of N values created (and allocated) with the file.
+    void putArray(const std::string& slot, const char* name, hid_t memory_type, const void* data) {
+        const std::string path = slot + "/" + name;
         const hsize_t n = m_particle_count;
-        Dataset dataset;
-        if (detail::objectKind(m_file.get(), path) == H5I_DATASET) {
-            dataset = Dataset(m_context.check(H5Dopen2(m_file.get(), path.c_str(), H5P_DEFAULT),
-                                              "open dataset", path));
-            const auto dims = detail::dimensions(m_context, dataset.get(), path);
-            if (dims.size() != 1 || dims[0] != n) {
-                m_context.invalid("'" + path + "' does not hold " + std::to_string(n) + " values");
-            }
-        } else {
-            const Dataspace space = simpleSpace(m_context, 1, &n);
-            dataset = Dataset(m_context.check(H5Dcreate2(m_file.get(), path.c_str(), file_type,
-                                                         space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                                                         H5P_DEFAULT),
-                                              "create dataset", path));
-        }
+        const Dataset dataset = openDataset(m_context, m_file.get(), path);
+        const auto dims = detail::dimensions(m_context, dataset.get(), path);
+        if (dims.size() != 1 || dims[0] != n)
+            m_context.invalid("'" + path + "' does not hold " + std::to_string(n) + " values");
         if (n == 0) return;
         m_context.checkStatus(
             H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write", path);
     }
 
-    /// Writes the scalar attribute /checkpoint@<name>, creating it on the first checkpoint.
-    /// The attribute is reached through an open handle of its group: HDF5 1.10 cannot write an
+    /// @step, @time, @dt and @precision_bits of `checkpoint` on the group `object`.
+    void putStateAttributes(const std::string& object, const Checkpoint& checkpoint) {
+        const Group group(m_context.check(H5Gopen2(m_file.get(), object.c_str(), H5P_DEFAULT), "open group",
+                                          object));
+        const std::int32_t bits = checkpoint.precision_bits;
+        putAttribute(group.get(), object, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &checkpoint.step);
+        putAttribute(group.get(), object, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &checkpoint.time);
+        putAttribute(group.get(), object, "dt", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &checkpoint.dt);
+        putAttribute(group.get(), object, "precision_bits", H5T_STD_I32LE, H5T_NATIVE_INT32, &bits);
+    }
+
+    /// Writes the scalar attribute <object>@<name> in place, creating it on first use.
+    /// The attribute is reached through an open handle of its object: HDF5 1.10 cannot write an
     /// existing attribute opened with H5Aopen_by_name() ("can't locate open attribute?").
-    void putAttribute(hid_t group, const char* name, hid_t file_type, hid_t memory_type, const void* data) {
-        const std::string full = std::string(kCheckpointPath) + "@" + name;
+    void putAttribute(hid_t group, const std::string& object, const char* name, hid_t file_type,
+                      hid_t memory_type, const void* data) {
+        const std::string full = object + "@" + name;
         const htri_t exists = H5Aexists(group, name);
         m_context.checkStatus(exists, "look up attribute", full);
         Attribute attribute;
@@ -402,6 +476,7 @@ private:
     hsize_t m_particle_count = 0;
     std::int64_t m_frames = 0;
     std::vector<TimeSeries> m_series;  // position, velocity, 4 real observables, contact_count
+    int m_slot = -1;                   // the committed checkpoint slot, -1 before the first
 };
 
 /// The series in the order FileWriter::writeFrame() fills them.
@@ -424,10 +499,14 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
                         std::to_string(constants.mass.size()) + " masses");
     }
 
-    PropertyList access(context.check(H5Pcreate(H5P_FILE_ACCESS), "create a property list"));
-    context.checkStatus(H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST),
-                        "set the format bounds of");
+    const PropertyList access = detail::writerAccess(context);
     File file(context.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), "create"));
+    // The superblock is written (version 2) with the bounds above; the objects take the 1.10
+    // formats, for the chunk index of the time series: an extensible array, which an appended
+    // frame extends without rewriting where earlier frames are indexed (a version 1 B-tree, the
+    // 1.8 index, splits its nodes in place as it grows).
+    context.checkStatus(H5Fset_libver_bounds(file.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST),
+                        "set the object format bounds of");
     const hid_t f = file.get();
 
     // /h5md
@@ -447,7 +526,17 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     // /particles/all and its box
     createGroup(context, f, "/particles");
-    createGroup(context, f, "/particles/all");
+    {
+        // Its header holds the frame count, rewritten after every frame: one chunk, sized now.
+        const PropertyList group_create = compactGroup(context, detail::kFrameCountGroup, 16);
+        const Group all(context.check(
+            H5Gcreate2(f, detail::kFrameCountGroup, H5P_DEFAULT, group_create.get(), H5P_DEFAULT), "create group",
+            detail::kFrameCountGroup));
+        const std::int64_t frames = 0;
+        const Dataspace scalar = scalarSpace(context);
+        writeAttribute(context, f, detail::kFrameCountGroup, detail::kFrameCountAttribute, H5T_STD_I64LE,
+                       H5T_NATIVE_INT64, scalar.get(), &frames);
+    }
     createGroup(context, f, "/particles/all/box");
     {
         const std::int32_t dimension = 2;
@@ -504,25 +593,70 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
                      parameters.box.data());
     }
 
-    // /checkpoint: filled by writeCheckpoint().
-    createGroup(context, f, kCheckpointPath);
+    // /checkpoint: its two slots, allocated now, and the links into the committed one. Everything
+    // that a checkpoint later writes exists from here on and is overwritten in place: no
+    // allocation, and no object header that grows (a header that grows may move some of its
+    // messages, links to the slots among them, to a new chunk: two places to write, and a kill
+    // between the two would lose them). The headers are sized for what they will hold: one chunk.
+    {
+        const PropertyList group_create = compactGroup(context, kCheckpointPath, 40);
+        const Group checkpoint(context.check(
+            H5Gcreate2(f, kCheckpointPath, H5P_DEFAULT, group_create.get(), H5P_DEFAULT), "create group",
+            kCheckpointPath));
+        PropertyList dataset_create(context.check(H5Pcreate(H5P_DATASET_CREATE), "create a property list"));
+        context.checkStatus(H5Pset_alloc_time(dataset_create.get(), H5D_ALLOC_TIME_EARLY),
+                            "set the allocation time of", kCheckpointPath);
+        context.checkStatus(H5Pset_fill_time(dataset_create.get(), H5D_FILL_TIME_NEVER),
+                            "set the fill time of", kCheckpointPath);
+        const Dataspace space = simpleSpace(context, 1, &count);
+        const PropertyList slot_create = compactGroup(context, kCheckpointPath, 24);
+        for (const char* slot : detail::kCheckpointSlots) {
+            const Group group(context.check(
+                H5Gcreate2(f, slot, H5P_DEFAULT, slot_create.get(), H5P_DEFAULT), "create group", slot));
+            // A slot never written: step -1, which no commit names.
+            Checkpoint empty;
+            empty.step = -1;
+            empty.precision_bits = 0;
+            writeStateAttributes(context, f, slot, empty);
+            for (const char* name : detail::kCheckpointDatasets) {
+                const std::string path = std::string(slot) + "/" + name;
+                const hid_t type = std::string_view(name) == "id" ? H5T_STD_I64LE : H5T_IEEE_F64LE;
+                const Dataset dataset(context.check(H5Dcreate2(f, path.c_str(), type, space.get(), H5P_DEFAULT,
+                                                               dataset_create.get(), H5P_DEFAULT),
+                                                    "create dataset", path));
+            }
+        }
+        for (const char* name : detail::kCheckpointDatasets) {
+            const std::string target = std::string(kCurrentLink) + "/" + name;
+            context.checkStatus(H5Lcreate_soft(target.c_str(), checkpoint.get(), name, H5P_DEFAULT, H5P_DEFAULT),
+                                "create link", std::string(kCheckpointPath) + "/" + name);
+        }
+    }
 
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
-    return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series));
+    return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series), -1);
 }
 
 std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     detail::ErrorPrintingOff quiet;
     Hdf5Context context(path);
-    File file = detail::openFile(context, H5F_ACC_RDWR);
+    const PropertyList access = detail::writerAccess(context);
+    File file = detail::openFile(context, H5F_ACC_RDWR, access.get());
     const hid_t f = file.get();
+    // A run killed in the middle of a flush may have left data, and an index pointing to it, past
+    // the end-of-allocation that the superblock records (the superblock is written last). Only
+    // rows past the frame count can point there, but cutting them must not trip over it.
+    context.checkStatus(H5Fincrement_filesize(f, 0), "extend the allocated space of");
 
-    if (!detail::attributeExists(f, kCheckpointPath, "step") ||
-        detail::objectKind(f, std::string(kCheckpointPath) + "/id") != H5I_DATASET) {
-        noCheckpoint(context);
-    }
+    const int slot = detail::committedCheckpointSlot(context, f);
+    if (slot < 0) noCheckpoint(context);
+    const std::string slot_path = detail::kCheckpointSlots[static_cast<std::size_t>(slot)];
     const auto checkpoint_step =
-        detail::readAttribute<std::int64_t>(context, f, kCheckpointPath, "step", H5T_NATIVE_INT64);
+        detail::readAttribute<std::int64_t>(context, f, slot_path, "step", H5T_NATIVE_INT64);
+    const std::int64_t committed = detail::committedFrames(context, f);
+    if (committed < 0)
+        context.invalid(std::string("no ") + detail::kFrameCountGroup + "@" + detail::kFrameCountAttribute +
+                        ": not written by `particles run`?");
 
     std::vector<TimeSeries> series;
     const auto paths = seriesPaths();
@@ -531,8 +665,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     const hsize_t particle_count = series[0].frame_dims[0];
     if (series[0].frame_dims[1] != 2 || series[1].frame_dims != series[0].frame_dims)
         context.invalid("position and velocity are not both [frames, N, 2]");
-    {
-        const std::string id_path = std::string(kCheckpointPath) + "/id";
+    for (const char* slot_name : detail::kCheckpointSlots) {
+        const std::string id_path = std::string(slot_name) + "/id";
         Dataset ids = openDataset(context, f, id_path);
         const auto dims = detail::dimensions(context, ids.get(), id_path);
         if (dims.size() != 1 || dims[0] != particle_count) {
@@ -541,17 +675,30 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
         }
     }
 
-    // Keep, in every series, the frames up to the checkpoint's step; series of unequal length (a
-    // run killed in the middle of a frame) are cut to the shortest.
-    hsize_t kept = std::numeric_limits<hsize_t>::max();
+    // Keep the committed frames up to the checkpoint's step. Rows past the count (a run killed in
+    // the middle of a frame, series of unequal length) and frames past the checkpoint (killed
+    // between a frame and its checkpoint) are dropped.
+    auto kept = static_cast<hsize_t>(committed);
     for (const TimeSeries& s : series) {
-        hsize_t frames = extentOf(context, s.step.get(), s.step_name);
+        hsize_t frames = kept;
+        frames = std::min(frames, extentOf(context, s.step.get(), s.step_name));
         frames = std::min(frames, extentOf(context, s.time.get(), s.time_name));
         frames = std::min(frames, extentOf(context, s.value.get(), s.value_name));
         const auto steps = detail::readAll<std::int64_t>(context, s.step.get(), H5T_NATIVE_INT64, s.step_name);
         hsize_t valid = 0;
         while (valid < frames && steps[valid] <= checkpoint_step) ++valid;
         kept = std::min(kept, valid);
+    }
+    // The count first (flushed), then the rows it no longer covers.
+    if (kept != static_cast<hsize_t>(committed)) {
+        const auto frames = static_cast<std::int64_t>(kept);
+        const detail::Object group(
+            context.check(H5Oopen(f, detail::kFrameCountGroup, H5P_DEFAULT), "open", detail::kFrameCountGroup));
+        const std::string full = std::string(detail::kFrameCountGroup) + "@" + detail::kFrameCountAttribute;
+        const Attribute attribute(
+            context.check(H5Aopen(group.get(), detail::kFrameCountAttribute, H5P_DEFAULT), "open attribute", full));
+        context.checkStatus(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &frames), "write", full);
+        context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     }
     for (const TimeSeries& s : series) {
         setFrames(context, s.step.get(), s.step_name, kept);
@@ -560,7 +707,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     }
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     return std::make_unique<FileWriter>(std::move(context), std::move(file), particle_count,
-                                        static_cast<std::int64_t>(kept), std::move(series));
+                                        static_cast<std::int64_t>(kept), std::move(series), slot);
 }
 
 } // namespace particles

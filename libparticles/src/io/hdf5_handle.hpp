@@ -147,8 +147,37 @@ private:
     std::string m_path;
 };
 
+/// The file access properties of a writer (H5mdWriter::create and openForResume).
+/// - Format bounds V18..LATEST: a 1.10-format superblock (v3) carries "file open for writing"
+///   flags, and a file not closed cleanly would then be refused by every non-SWMR reader until
+///   `h5clear` is run. Bounded below by 1.8, a killed file opens as it is.
+/// - The metadata cache never evicts: HDF5 then writes metadata only when the file is flushed,
+///   never in between (an eviction could write, say, a B-tree node that points past the
+///   end-of-allocation recorded at the last flush: "addr overflow" for every later reader).
+///   HDF5 requires automatic resizing to be off when evictions are; the cache then grows with
+///   the metadata touched, a few kB per frame.
+/// - File space is taken in blocks of 1 MiB (raw data) and 64 KiB (metadata) rather than 2 KiB:
+///   most allocations then lie inside the end-of-allocation that the last flush recorded, so a
+///   kill in the middle of a flush seldom leaves a chunk index pointing past it.
+inline PropertyList writerAccess(const Hdf5Context& context) {
+    PropertyList access(context.check(H5Pcreate(H5P_FILE_ACCESS), "create a property list"));
+    context.checkStatus(H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST),
+                        "set the format bounds of");
+    context.checkStatus(H5Pset_small_data_block_size(access.get(), 1 << 20), "set the raw data blocks of");
+    context.checkStatus(H5Pset_meta_block_size(access.get(), 64 << 10), "set the metadata blocks of");
+    H5AC_cache_config_t cache{};
+    cache.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    context.checkStatus(H5Pget_mdc_config(access.get(), &cache), "get the metadata cache settings of");
+    cache.evictions_enabled = 0;
+    cache.incr_mode = H5C_incr__off;
+    cache.flash_incr_mode = H5C_flash_incr__off;
+    cache.decr_mode = H5C_decr__off;
+    context.checkStatus(H5Pset_mdc_config(access.get(), &cache), "set the metadata cache settings of");
+    return access;
+}
+
 /// Opens an existing file, telling "no such file" and "not an HDF5 file" apart from other failures.
-inline File openFile(const Hdf5Context& context, unsigned flags) {
+inline File openFile(const Hdf5Context& context, unsigned flags, hid_t access = H5P_DEFAULT) {
     const std::string& path = context.path();
     std::error_code error;
     const auto status = std::filesystem::status(path, error);
@@ -158,7 +187,7 @@ inline File openFile(const Hdf5Context& context, unsigned flags) {
     const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
     if (is_hdf5 == 0) throw IoError("cannot open '" + path + "': not an HDF5 file");
     if (is_hdf5 < 0) context.fail("open");
-    return File(context.check(H5Fopen(path.c_str(), flags, H5P_DEFAULT), "open"));
+    return File(context.check(H5Fopen(path.c_str(), flags, access), "open"));
 }
 
 /// True if every link on `path` (absolute, "/a/b/c") exists and resolves to an object.
@@ -284,6 +313,77 @@ T readAttribute(const Hdf5Context& context, hid_t file, const std::string& objec
     T value{};
     context.checkStatus(H5Aread(attribute.get(), memory_type, &value), "read", full);
     return value;
+}
+
+// --- what the writer and the readers of our own trajectories share ------------------------------
+//
+// The checkpoint (see h5md_writer.cpp for how it is written):
+//   /checkpoint/slot0, /checkpoint/slot1   two complete copies of the state, written alternately:
+//                              @step, @time, @dt, @precision_bits; id, x, y, dx, dy, ax, ay,
+//                              radius, inv_mass [N]
+//   /checkpoint@slot           int32 0 or 1: the slot last committed; @step, @time, @dt and
+//                              @precision_bits mirror that slot's
+//   /checkpoint/current        soft link to that slot; /checkpoint/<array> soft links to
+//                              current/<array>, so that /checkpoint reads as one state
+// A slot is written while it is not the committed one, flushed, and only then committed (a
+// second flush), so the committed slot is complete at every moment. A reader takes the slot that
+// @slot names if its own @step is the mirrored one, else the other slot if its @step is (a kill in
+// the middle of the committing flush may leave @slot and the mirror from different commits, both
+// naming complete slots).
+//
+// The frame count: /particles/all@frames int64 is the number of complete frames, written (and
+// flushed) after each frame's data; rows past it are from a frame that a kill interrupted.
+
+inline constexpr const char* kCheckpointGroup = "/checkpoint";
+inline constexpr std::array<const char*, 2> kCheckpointSlots{"/checkpoint/slot0", "/checkpoint/slot1"};
+inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",      "dx",      "dy",
+                                                                "ax", "ay", "radius", "inv_mass"};
+inline constexpr const char* kFrameCountGroup = "/particles/all";
+inline constexpr const char* kFrameCountAttribute = "frames";
+
+/// The slot (0 or 1) that holds the file's checkpoint, or -1 when none was ever committed.
+/// Throws IoError for a checkpoint in the layout of an earlier version or an inconsistent one.
+inline int committedCheckpointSlot(const Hdf5Context& context, hid_t file) {
+    if (!attributeExists(file, kCheckpointGroup, "slot")) {
+        if (attributeExists(file, kCheckpointGroup, "step") && objectKind(file, kCheckpointSlots[0]) != H5I_GROUP) {
+            context.invalid("its checkpoint has the layout of an earlier particles version (no "
+                            "/checkpoint@slot) and cannot be resumed");
+        }
+        return -1;
+    }
+    const auto slot = readAttribute<std::int32_t>(context, file, kCheckpointGroup, "slot", H5T_NATIVE_INT32);
+    if (slot != 0 && slot != 1)
+        context.invalid("'/checkpoint@slot' is " + std::to_string(slot) + ", expected 0 or 1");
+    // Killed while committing the first checkpoint: nothing was committed yet.
+    if (!attributeExists(file, kCheckpointGroup, "step")) return -1;
+    const auto step = readAttribute<std::int64_t>(context, file, kCheckpointGroup, "step", H5T_NATIVE_INT64);
+    for (const int candidate : {slot, 1 - slot}) {
+        const std::string base = kCheckpointSlots[static_cast<std::size_t>(candidate)];
+        bool complete = objectKind(file, base) == H5I_GROUP;
+        for (const char* name : {"step", "time", "dt", "precision_bits"})
+            complete = complete && attributeExists(file, base, name);
+        for (const char* name : kCheckpointDatasets)
+            complete = complete && objectKind(file, base + "/" + name) == H5I_DATASET;
+        if (complete && readAttribute<std::int64_t>(context, file, base, "step", H5T_NATIVE_INT64) == step)
+            return candidate;
+    }
+    context.invalid("its checkpoint is inconsistent: no slot holds step " + std::to_string(step) +
+                    " of /checkpoint@step");
+}
+
+/// /particles/all@frames, or -1 when the file has none (another writer's file).
+inline std::int64_t committedFrames(const Hdf5Context& context, hid_t file) {
+    if (!attributeExists(file, kFrameCountGroup, kFrameCountAttribute)) return -1;
+    {
+        Object holder(context.check(H5Oopen(file, kFrameCountGroup, H5P_DEFAULT), "open", kFrameCountGroup));
+        Attribute attribute(H5Aopen(holder.get(), kFrameCountAttribute, H5P_DEFAULT));
+        if (!attribute.valid()) return -1;
+        Datatype type(H5Aget_type(attribute.get()));
+        if (!type.valid() || H5Tget_class(type.get()) != H5T_INTEGER) return -1;
+    }
+    const auto frames = readAttribute<std::int64_t>(context, file, kFrameCountGroup, kFrameCountAttribute,
+                                                    H5T_NATIVE_INT64);
+    return frames < 0 ? -1 : frames;
 }
 
 } // namespace particles::detail

@@ -1,0 +1,513 @@
+#include "scale/scaling_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <numeric>
+#include <queue>
+
+#include <fmt/core.h>
+
+#include "particles/errors.hpp"
+
+namespace particles::app::scale {
+
+double listScheduleMakespan(const std::vector<double>& task_seconds, int workers) {
+    workers = std::max(1, workers);
+    if (task_seconds.empty()) return 0.0;
+    // (time the worker is free, worker index): the smallest first, ties to the lowest index.
+    using Slot = std::pair<double, int>;
+    std::priority_queue<Slot, std::vector<Slot>, std::greater<>> free_at;
+    for (int w = 0; w < workers; ++w) free_at.emplace(0.0, w);
+    double makespan = 0.0;
+    for (double cost : task_seconds) {
+        auto [t, w] = free_at.top();
+        free_at.pop();
+        t += cost;
+        makespan = std::max(makespan, t);
+        free_at.emplace(t, w);
+    }
+    return makespan;
+}
+
+double makespanLowerBound(const std::vector<double>& task_seconds, int workers) {
+    workers = std::max(1, workers);
+    if (task_seconds.empty()) return 0.0;
+    const double sum = std::accumulate(task_seconds.begin(), task_seconds.end(), 0.0);
+    const double longest = *std::max_element(task_seconds.begin(), task_seconds.end());
+    return std::max(sum / workers, longest);
+}
+
+double speedup(double t_ref, int p_ref, double t_p, int p, bool weak) {
+    if (!(t_ref > 0.0) || !(t_p > 0.0) || p < 1 || p_ref < 1) return 0.0;
+    return weak ? p * (t_ref / t_p) : p_ref * (t_ref / t_p);
+}
+
+double efficiency(double t_ref, int p_ref, double t_p, int p, bool weak) {
+    if (p < 1) return 0.0;
+    return weak ? speedup(t_ref, p_ref, t_p, p, true) / p : speedup(t_ref, p_ref, t_p, p, false) / p;
+}
+
+std::vector<int> parseThreadList(const std::string& text, const std::string& option, int min_value) {
+    std::vector<int> out;
+    std::size_t at = 0;
+    while (at <= text.size()) {
+        const std::size_t comma = text.find(',', at);
+        const std::string item = text.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+        at = comma == std::string::npos ? text.size() + 1 : comma + 1;
+        if (item.empty()) continue;
+        std::size_t used = 0;
+        long value = 0;
+        try {
+            value = std::stol(item, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used != item.size() || used == 0)
+            throw ConfigError(option + " " + text + ": '" + item + "' is not a whole number (give a list like 1,2,4)");
+        if (value < min_value || value > 1000000)
+            throw ConfigError(option + " " + text + ": " + item + " must be >= " + std::to_string(min_value));
+        if (std::find(out.begin(), out.end(), static_cast<int>(value)) == out.end()) out.push_back(static_cast<int>(value));
+    }
+    if (out.empty()) throw ConfigError(option + ": give at least one thread count (a list like 1,2,4)");
+    return out;
+}
+
+std::vector<int> defaultThreadList(int cores) {
+    cores = std::max(1, cores);
+    std::vector<int> out;
+    for (int p = 1; p <= cores; p *= 2) out.push_back(p);
+    if (out.back() != cores) out.push_back(cores);
+    return out;
+}
+
+int weakAxis(const Scene& scene) { return scene.world_size[0] >= scene.world_size[1] ? 0 : 1; }
+
+Scene growScene(const Scene& scene, int factor) {
+    if (factor < 1) throw ConfigError("--weak: growth factor must be >= 1, got " + std::to_string(factor));
+    Scene grown = scene;
+    const int axis = weakAxis(scene);
+    const char* axis_name = axis == 0 ? "x" : "y";
+    for (std::size_t gi = 0; gi < grown.groups.size(); ++gi) {
+        ParticleGroup& g = grown.groups[gi];
+        if (g.spawn == SpawnKind::List || g.spawn == SpawnKind::File) {
+            const std::string where = g.where.str().empty() ? "particles[" + std::to_string(gi) + "]" : g.where.str();
+            throw ConfigError(where + ": spawn = \"" + toString(g.spawn) +
+                              "\" gives every disk one by one, so --weak cannot grow it with the thread count "
+                              "(it grows lattice, hex and random groups: count and region x threads along " +
+                              axis_name + "); use such a group for weak scaling, or measure strong scaling without --weak");
+        }
+    }
+    if (factor == 1) return grown;
+    grown.world_size[axis] *= factor;
+    for (ParticleGroup& g : grown.groups) {
+        g.count *= factor;
+        g.region[axis] *= factor;
+        g.region[axis + 2] *= factor;
+    }
+    return grown;
+}
+
+// ---- measurement ----------------------------------------------------------------------------
+
+namespace {
+
+double medianOf(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+const TaskRunProfile* findSite(const ExecutionProfile& profile, const std::string& phase, int index) {
+    for (const auto& site : profile.sites)
+        if (site.phase == phase && site.index == index) return &site;
+    return nullptr;
+}
+
+bool isEffect(const std::string& phase) { return phase == "drag" || phase == "attractor"; }
+
+/// Row index in Breakdown::rows of a parallel run site (colour barrier rows are separate).
+int rowOf(const std::string& phase, int index) {
+    if (phase == "grid") return 0;
+    if (phase == "contacts") return index == 0 ? 1 : 2;
+    if (phase == "walls") return 4;
+    if (phase == "integrate") return 5;
+    return 6; // drag, attractor
+}
+
+enum Row { kGrid, kContactsEven, kContactsOdd, kBarrier, kWalls, kIntegrate, kEffects, kOutput, kOther, kRows };
+
+struct MinAvgMax {
+    double min = 0.0, avg = 0.0, max = 0.0;
+};
+
+MinAvgMax stats(const std::vector<double>& v) {
+    MinAvgMax s;
+    if (v.empty()) return s;
+    s.min = *std::min_element(v.begin(), v.end());
+    s.max = *std::max_element(v.begin(), v.end());
+    s.avg = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+    return s;
+}
+
+} // namespace
+
+double Measurement::medianSeconds() const { return medianOf(repeat_seconds); }
+double Measurement::minSeconds() const {
+    return repeat_seconds.empty() ? 0.0 : *std::min_element(repeat_seconds.begin(), repeat_seconds.end());
+}
+double Measurement::maxSeconds() const {
+    return repeat_seconds.empty() ? 0.0 : *std::max_element(repeat_seconds.begin(), repeat_seconds.end());
+}
+
+const std::vector<std::string>& phaseNames() {
+    static const std::vector<std::string> names = {"grid/sort", "contacts even", "contacts odd", "colour barrier", "walls",
+                                                   "integrate", "effects",       "output",       "other"};
+    return names;
+}
+
+double maxOverMean(const std::vector<double>& values) {
+    if (values.empty()) return 0.0;
+    const double sum = std::accumulate(values.begin(), values.end(), 0.0);
+    if (!(sum > 0.0)) return 0.0;
+    return *std::max_element(values.begin(), values.end()) / (sum / static_cast<double>(values.size()));
+}
+
+Breakdown breakdown(const Measurement& m) {
+    Breakdown b;
+    const double steps = static_cast<double>(std::max<std::int64_t>(1, m.profile.steps > 0 ? m.profile.steps : m.steps));
+    const std::size_t slots = static_cast<std::size_t>(std::max({1, m.concurrency, m.profile.threads_seen}));
+    const PhaseTimes& t = m.phases;
+    b.total = t.total / steps;
+
+    // Work per thread slot, per row (seconds over the whole profile).
+    std::vector<std::vector<double>> work(kRows, std::vector<double>(slots, 0.0));
+    std::map<int, double> site_wall; // row → Σ wall of its sites
+    for (const auto& site : m.profile.sites) {
+        const int row = rowOf(site.phase, site.index);
+        for (std::size_t k = 0; k < site.thread_seconds.size() && k < slots; ++k) work[row][k] += site.thread_seconds[k];
+        site_wall[row] += site.wall_seconds;
+        b.bookkeeping += site.bookkeeping_seconds / steps;
+        b.work += std::accumulate(site.task_seconds.begin(), site.task_seconds.end(), 0.0) / steps;
+    }
+    const TaskRunProfile* even = findSite(m.profile, "contacts", 0);
+    const TaskRunProfile* odd = findSite(m.profile, "contacts", 1);
+    const double busiest_even = even ? even->busiest_seconds : 0.0;
+    const double busiest_odd = odd ? odd->busiest_seconds : 0.0;
+    // Each thread's wait in the contact phase: the phase's wall minus the work it did there.
+    for (std::size_t k = 0; k < slots; ++k) work[kBarrier][k] = t.contacts - work[kContactsEven][k] - work[kContactsOdd][k];
+
+    const double phase_sum = t.grid + t.contacts + t.walls + t.integrate + t.effects;
+    const double walls[kRows] = {t.grid,  busiest_even, busiest_odd, t.contacts - busiest_even - busiest_odd,
+                                 t.walls, t.integrate,  t.effects,   0.0, std::max(0.0, t.total - phase_sum)};
+    for (int r = 0; r < kRows; ++r) {
+        PhaseRow row;
+        row.name = phaseNames()[r];
+        row.wall = walls[r] / steps;
+        if (r == kOutput || r == kOther) {
+            row.min = row.avg = row.max = row.wall;
+        } else {
+            const MinAvgMax s = stats(work[r]);
+            row.min = s.min / steps;
+            row.avg = s.avg / steps;
+            row.max = s.max / steps;
+        }
+        b.rows.push_back(row);
+    }
+    const double phase_walls[kRows] = {t.grid, 0.0, 0.0, t.contacts, t.walls, t.integrate, t.effects, 0.0, 0.0};
+    for (int r : {kGrid, kWalls, kIntegrate, kEffects})
+        b.serial += std::max(0.0, phase_walls[r] - site_wall[r]) / steps;
+    b.serial += std::max(0.0, t.contacts - site_wall[kContactsEven] - site_wall[kContactsOdd]) / steps;
+
+    b.stripes_even = m.grid.stripes > 0 ? (m.grid.stripes + 1) / 2 : 0;
+    b.stripes_odd = m.grid.stripes / 2;
+    if (even) b.stripe_imbalance_even = maxOverMean(even->task_seconds);
+    if (odd) b.stripe_imbalance_odd = maxOverMean(odd->task_seconds);
+    if (even && even->task_min_seconds.size() == even->task_seconds.size())
+        b.stripe_imbalance_even_min = maxOverMean(even->task_min_seconds);
+    if (odd && odd->task_min_seconds.size() == odd->task_seconds.size())
+        b.stripe_imbalance_odd_min = maxOverMean(odd->task_min_seconds);
+    std::vector<double> contact_work(slots, 0.0);
+    for (std::size_t k = 0; k < slots; ++k) contact_work[k] = work[kContactsEven][k] + work[kContactsOdd][k];
+    b.thread_imbalance = maxOverMean(contact_work);
+    return b;
+}
+
+// ---- prediction -----------------------------------------------------------------------------
+
+CostModel costModel(const Measurement& reference, TaskCosts costs) {
+    CostModel model;
+    const double steps =
+        static_cast<double>(std::max<std::int64_t>(1, reference.profile.steps > 0 ? reference.profile.steps : reference.steps));
+    model.backend = reference.backend;
+    model.task_costs = costs == TaskCosts::Mean ? "mean" : "shortest";
+    model.reference_threads = reference.threads;
+    model.measured = reference.phases.total / steps; // the median repeat, as the profile
+    std::map<std::string, double> site_wall;
+    for (const auto& site : reference.profile.sites) {
+        if (site.runs <= 0) continue;
+        SiteModel s;
+        s.phase = site.phase;
+        s.index = site.index;
+        s.runs_per_step = static_cast<double>(site.runs) / steps;
+        s.task_seconds.resize(site.task_seconds.size());
+        for (std::size_t i = 0; i < site.task_seconds.size(); ++i)
+            s.task_seconds[i] = site.task_seconds[i] / static_cast<double>(site.runs);
+        const bool have_min = site.task_min_seconds.size() == site.task_seconds.size() &&
+                              std::all_of(site.task_min_seconds.begin(), site.task_min_seconds.end(),
+                                          [](double v) { return std::isfinite(v) && v >= 0.0; });
+        if (costs == TaskCosts::Shortest && have_min) {
+            const double mean_total = std::accumulate(s.task_seconds.begin(), s.task_seconds.end(), 0.0);
+            const double min_total = std::accumulate(site.task_min_seconds.begin(), site.task_min_seconds.end(), 0.0);
+            if (min_total > 0.0)
+                for (std::size_t i = 0; i < s.task_seconds.size(); ++i)
+                    s.task_seconds[i] = site.task_min_seconds[i] * (mean_total / min_total);
+        }
+        model.sites.push_back(std::move(s));
+        site_wall[isEffect(site.phase) ? "effects" : site.phase] += site.wall_seconds;
+    }
+    const PhaseTimes& t = reference.phases;
+    const std::pair<const char*, double> phases[] = {
+        {"grid", t.grid}, {"contacts", t.contacts}, {"walls", t.walls}, {"integrate", t.integrate}, {"effects", t.effects}};
+    double phase_sum = 0.0;
+    for (const auto& [name, seconds] : phases) {
+        model.serial[name] = std::max(0.0, seconds - site_wall[name]) / steps;
+        phase_sum += seconds;
+    }
+    model.other = std::max(0.0, t.total - phase_sum) / steps;
+    return model;
+}
+
+double barrierCost(const BarrierTable& table, int task_count) {
+    if (table.empty()) return 0.0;
+    const auto exact = table.find(task_count);
+    if (exact != table.end()) return exact->second;
+    auto best = table.begin();
+    for (auto it = table.begin(); it != table.end(); ++it)
+        if (std::abs(it->first - task_count) < std::abs(best->first - task_count)) best = it;
+    return best->second;
+}
+
+Prediction predict(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
+                   bool weak) {
+    Prediction p;
+    p.threads = std::max(1, threads);
+    const int factor = weak ? p.threads : 1;
+    // The barrier table: the largest measured thread count not above min(threads, cores).
+    const BarrierTable* table = nullptr;
+    const int usable = std::min(p.threads, std::max(1, cores));
+    for (const auto& [measured, t] : barriers) // ascending thread counts
+        if (measured <= usable) {
+            table = &t;
+            p.barrier_threads = measured;
+        }
+    if (!table && !barriers.empty()) {
+        table = &barriers.begin()->second;
+        p.barrier_threads = barriers.begin()->first;
+    }
+    static const BarrierTable empty;
+    if (!table) table = &empty;
+
+    std::vector<double> rows(kRows, 0.0), bound_rows(kRows, 0.0);
+    std::vector<double> tasks;
+    for (const SiteModel& s : model.sites) {
+        tasks.clear();
+        for (int k = 0; k < factor; ++k) tasks.insert(tasks.end(), s.task_seconds.begin(), s.task_seconds.end());
+        const double critical = listScheduleMakespan(tasks, p.threads);
+        const double lower = makespanLowerBound(tasks, p.threads);
+        const double barrier = barrierCost(*table, static_cast<int>(tasks.size()));
+        const int row = rowOf(s.phase, s.index);
+        if (s.phase == "contacts") {
+            rows[row] += s.runs_per_step * critical;
+            bound_rows[row] += s.runs_per_step * lower;
+            rows[kBarrier] += s.runs_per_step * barrier;
+            bound_rows[kBarrier] += s.runs_per_step * barrier;
+        } else {
+            rows[row] += s.runs_per_step * (critical + barrier);
+            bound_rows[row] += s.runs_per_step * (lower + barrier);
+        }
+    }
+    const std::pair<const char*, int> serial_rows[] = {
+        {"grid", kGrid}, {"contacts", kBarrier}, {"walls", kWalls}, {"integrate", kIntegrate}, {"effects", kEffects}};
+    for (const auto& [name, row] : serial_rows) {
+        const auto it = model.serial.find(name);
+        if (it == model.serial.end()) continue;
+        rows[row] += it->second * factor;
+        bound_rows[row] += it->second * factor;
+    }
+    rows[kOther] += model.other;
+    bound_rows[kOther] += model.other;
+    p.seconds = std::accumulate(rows.begin(), rows.end(), 0.0);
+    p.bound = std::accumulate(bound_rows.begin(), bound_rows.end(), 0.0);
+    p.phase_seconds = rows;
+    p.speedup = speedup(model.measured, model.reference_threads, p.seconds, p.threads, weak);
+    p.efficiency = efficiency(model.measured, model.reference_threads, p.seconds, p.threads, weak);
+    return p;
+}
+
+// ---- CSV ------------------------------------------------------------------------------------
+
+namespace {
+
+std::string columnName(const std::string& phase) {
+    std::string out = phase;
+    for (char& c : out)
+        if (c == ' ' || c == '/') c = '_';
+    return out;
+}
+
+std::string g(double v) { return fmt::format("{:.6g}", v); }
+
+const std::vector<std::string> kLeadColumns = {
+    "scene",          "mode",          "kind",           "backend",          "threads",
+    "concurrency",    "threads_seen",  "oversubscribed", "cores",            "growth",
+    "particles",      "world_w",       "world_h",        "cells_x",          "cells_y",
+    "stripes",        "stripes_even",  "stripes_odd",    "stripe_axis",      "steps",
+    "repeats",        "seconds_median", "seconds_min",   "seconds_max",      "ms_per_step",
+    "particle_steps_per_s", "speedup", "efficiency",     "stripe_imbalance_even", "stripe_imbalance_odd",
+    "stripe_imbalance_even_min", "stripe_imbalance_odd_min", "thread_imbalance", "work_ms", "serial_ms",
+    "bound_ms",       "barrier_threads", "task_costs"};
+const std::vector<std::string> kMachineColumns = {"cpu",    "compiler",        "flags",       "tbb",
+                                                  "openmp", "omp_wait_policy", "load_average"};
+
+void appendMachine(std::vector<std::string>& row, const CsvContext& c) {
+    for (const std::string* v : {&c.machine.cpu, &c.machine.compiler, &c.machine.flags, &c.machine.tbb, &c.machine.openmp,
+                                 &c.machine.omp_wait_policy, &c.machine.load_average})
+        row.push_back(*v);
+}
+
+} // namespace
+
+std::vector<std::string> csvColumns() {
+    std::vector<std::string> columns = kLeadColumns;
+    for (const auto& phase : phaseNames())
+        for (const char* suffix : {"_ms", "_min_ms", "_avg_ms", "_max_ms"}) columns.push_back(columnName(phase) + suffix);
+    columns.insert(columns.end(), kMachineColumns.begin(), kMachineColumns.end());
+    return columns;
+}
+
+std::vector<std::string> csvMeasuredRow(const CsvContext& c, const Measurement& m, const Measurement& ref) {
+    const Breakdown b = breakdown(m);
+    const double per_step = m.steps > 0 ? m.medianSeconds() / static_cast<double>(m.steps) : 0.0;
+    const double ref_per_step = ref.steps > 0 ? ref.medianSeconds() / static_cast<double>(ref.steps) : 0.0;
+    const double rate = per_step > 0 ? static_cast<double>(m.particles) / per_step : 0.0;
+    std::vector<std::string> row = {
+        c.scene,
+        c.weak ? "weak" : "strong",
+        "measured",
+        m.backend,
+        std::to_string(m.threads),
+        std::to_string(m.concurrency),
+        std::to_string(m.threads_seen),
+        m.oversubscribed() ? "1" : "0",
+        std::to_string(m.cores),
+        std::to_string(m.growth),
+        std::to_string(m.particles),
+        g(m.world_size[0]),
+        g(m.world_size[1]),
+        std::to_string(m.grid.cells_x),
+        std::to_string(m.grid.cells_y),
+        std::to_string(m.grid.stripes),
+        std::to_string(b.stripes_even),
+        std::to_string(b.stripes_odd),
+        m.grid.stripes > 0 ? std::string(1, m.grid.stripe_axis) : "",
+        std::to_string(m.steps),
+        std::to_string(c.repeats),
+        g(m.medianSeconds()),
+        g(m.minSeconds()),
+        g(m.maxSeconds()),
+        g(1e3 * per_step),
+        g(rate),
+        g(speedup(ref_per_step, ref.threads, per_step, m.threads, c.weak)),
+        g(efficiency(ref_per_step, ref.threads, per_step, m.threads, c.weak)),
+        g(b.stripe_imbalance_even),
+        g(b.stripe_imbalance_odd),
+        g(b.stripe_imbalance_even_min),
+        g(b.stripe_imbalance_odd_min),
+        g(b.thread_imbalance),
+        g(1e3 * b.work),
+        g(1e3 * b.serial),
+        "",
+        "",
+        "",
+    };
+    for (const PhaseRow& r : b.rows)
+        for (double v : {r.wall, r.min, r.avg, r.max}) row.push_back(g(1e3 * v));
+    appendMachine(row, c);
+    return row;
+}
+
+std::vector<std::string> csvPredictedRow(const CsvContext& c, const CostModel& model, const Prediction& p,
+                                         std::size_t particles, const Simulation::GridInfo& grid) {
+    const int factor = c.weak ? p.threads : 1;
+    const int stripes = grid.stripes * factor;
+    const double rate = p.seconds > 0 ? static_cast<double>(particles) * factor / p.seconds : 0.0;
+    std::vector<std::string> row = {
+        c.scene,
+        c.weak ? "weak" : "strong",
+        "predicted",
+        model.backend,
+        std::to_string(p.threads),
+        "",
+        "",
+        "",
+        std::to_string(c.machine.cores),
+        std::to_string(factor),
+        std::to_string(particles * static_cast<std::size_t>(factor)),
+        "",
+        "",
+        "",
+        "",
+        std::to_string(stripes),
+        std::to_string(stripes > 0 ? (stripes + 1) / 2 : 0),
+        std::to_string(stripes / 2),
+        grid.stripes > 0 ? std::string(1, grid.stripe_axis) : "",
+        "",
+        "",
+        "",
+        "",
+        "",
+        g(1e3 * p.seconds),
+        g(rate),
+        g(p.speedup),
+        g(p.efficiency),
+        "",
+        "",
+        "",
+        "",
+        "",
+        "",
+        "",
+        g(1e3 * p.bound),
+        std::to_string(p.barrier_threads),
+        model.task_costs,
+    };
+    for (std::size_t r = 0; r < phaseNames().size(); ++r) {
+        row.push_back(r < p.phase_seconds.size() ? g(1e3 * p.phase_seconds[r]) : "");
+        row.insert(row.end(), {"", "", ""});
+    }
+    appendMachine(row, c);
+    return row;
+}
+
+std::string csvLine(const std::vector<std::string>& fields) {
+    std::string line;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        if (i) line += ',';
+        const std::string& f = fields[i];
+        if (f.find_first_of(",\"\n\r") == std::string::npos) {
+            line += f;
+            continue;
+        }
+        line += '"';
+        for (char ch : f) {
+            if (ch == '"') line += '"';
+            line += ch;
+        }
+        line += '"';
+    }
+    return line;
+}
+
+} // namespace particles::app::scale

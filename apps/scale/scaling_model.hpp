@@ -1,0 +1,217 @@
+#pragma once
+// The arithmetic of `particles scale`, kept apart from the measuring so it can be tested on
+// synthetic numbers with known answers (tests/scale/scaling_model_test.cpp).
+//
+// Data flow:
+//   Measurement (one backend × thread count: wall times of the repeats, PhaseTimes, the engine's
+//   ExecutionProfile, the cost of an empty parallel run per task count)
+//     ── breakdown() ──▶ Breakdown: seconds per step by phase, min/avg/max over threads (LAMMPS style)
+//     ── costModel() ──▶ CostModel: per run site, the work of each task per run; serial parts
+//   CostModel + BarrierTable ── predict(P) ──▶ Prediction: time per step on P workers
+//
+// The prediction model (README, "particles scale"):
+//   T(P) = Σ_sites r_s · (L_s(P) + b_s(P)) + Σ_phases serial + other
+// where r_s is how often site s runs per step, L_s(P) the makespan of its measured task costs
+// dealt to P workers by greedy list scheduling in task order (listScheduleMakespan: what OpenMP's
+// schedule(dynamic, 1) does; TBB's work stealing is approximated by it), b_s(P) the measured cost
+// of an empty parallel run with the same task count on P threads (held at the largest measured P
+// not above the core count when P is larger), and the serial parts (the phases' time outside
+// parallel runs, and the step's time outside phases) are constant. Memory bandwidth and cache
+// effects are not modelled: per-task costs are those measured at the reference thread count.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "particles/scene.hpp"
+#include "particles/simulation.hpp"
+
+namespace particles::app::scale {
+
+// ---- scheduling ---------------------------------------------------------------------------
+
+/// Greedy list scheduling in task order: each task, in index order, goes to the worker that is
+/// free first (the lowest-numbered one on a tie); returns the time the last worker finishes.
+/// Not LPT: the executors take tasks in index order, they do not sort them by cost.
+/// workers < 1 counts as 1.
+double listScheduleMakespan(const std::vector<double>& task_seconds, int workers);
+
+/// max(Σ c / P, max c): no schedule of these tasks on P workers can finish earlier.
+double makespanLowerBound(const std::vector<double>& task_seconds, int workers);
+
+// ---- speedup and efficiency ---------------------------------------------------------------
+
+/// Strong: S = p_ref·T_ref / T_p, E = S / p (p_ref = 1 gives the usual T1/Tp and T1/(p·Tp)).
+/// Weak (the work grows with p): E = T_ref / T_p, S = p·E (scaled speedup).
+/// Zero when a time is not positive.
+double speedup(double t_ref, int p_ref, double t_p, int p, bool weak);
+double efficiency(double t_ref, int p_ref, double t_p, int p, bool weak);
+
+// ---- thread lists and weak scaling --------------------------------------------------------
+
+/// "1,2,4" → {1, 2, 4}. Throws ConfigError naming `option` for an empty list, a value that is
+/// not a whole number, or one below `min_value`. Keeps the order given, drops repeats.
+std::vector<int> parseThreadList(const std::string& text, const std::string& option, int min_value = 1);
+
+/// 1, 2, 4, … up to `cores`, and `cores` itself when it is not a power of two.
+std::vector<int> defaultThreadList(int cores);
+
+/// The axis along which --weak grows a scene: the world's longer one (x on a tie), which is the
+/// stripe axis, so stripes per colour grow with the factor while the work per stripe stays.
+int weakAxis(const Scene& scene);
+
+/// The scene grown for weak scaling: the world's size along weakAxis() and every group's region
+/// along it × factor, every group's count × factor (lattice, hex and random spawns: the same
+/// density over a world `factor` times larger). Gravity, walls, contacts, drag and the attractor
+/// are left as they are. Throws ConfigError for a list or file group, whose disks are given one
+/// by one and cannot be grown.
+Scene growScene(const Scene& scene, int factor);
+
+// ---- one measurement ----------------------------------------------------------------------
+
+/// Cost of one empty parallel run (run(k, no-op)) per task count k, at one thread count.
+using BarrierTable = std::map<int, double>;
+
+struct Measurement {
+    std::string backend;
+    int threads = 0;                   ///< asked for
+    int concurrency = 0;               ///< Executor::concurrency()
+    int cores = 0;                     ///< cores available to this process
+    int growth = 1;                    ///< weak: the scene's growth factor; strong: 1
+    std::size_t particles = 0;
+    std::array<double, 2> world_size{};
+    Simulation::GridInfo grid;
+    std::int64_t steps = 0;            ///< per repeat
+    std::vector<double> repeat_seconds;
+    int threads_seen = 0;              ///< distinct threads that ran tasks, the most over the repeats
+    int median_repeat = 0;             ///< the repeat of median wall time (lower middle for even R)
+    PhaseTimes phases;                 ///< of the median repeat
+    ExecutionProfile profile;          ///< of the median repeat
+    BarrierTable barrier;              ///< at this thread count
+
+    bool oversubscribed() const { return threads > cores; }
+    double medianSeconds() const;
+    double minSeconds() const;
+    double maxSeconds() const;
+};
+
+/// One row of the phase table, seconds per step.
+struct PhaseRow {
+    std::string name;
+    double wall = 0.0;                 ///< time the step spends in it
+    double min = 0.0, avg = 0.0, max = 0.0; ///< over threads: the work each thread did in it
+                                       ///< (colour barrier: the time each thread waited)
+};
+
+struct Breakdown {
+    /// grid/sort, contacts even, contacts odd, colour barrier, walls, integrate, effects,
+    /// output, other; the walls add up to total.
+    std::vector<PhaseRow> rows;
+    double total = 0.0;                ///< seconds per step
+    int stripes_even = 0, stripes_odd = 0;
+    double stripe_imbalance_even = 0.0; ///< max / mean work per stripe (1 = even)
+    double stripe_imbalance_odd = 0.0;
+    /// The same from each stripe's shortest run: a stripe preempted by the OS on a busy machine
+    /// inflates the mean-based figure, not this one (when they differ much, the machine was busy).
+    double stripe_imbalance_even_min = 0.0;
+    double stripe_imbalance_odd_min = 0.0;
+    double thread_imbalance = 0.0;     ///< contacts: busiest thread's work / mean over threads
+    double work = 0.0;                 ///< Σ of every task's time, all threads (seconds per step): more
+                                       ///< than at 1 thread means contention (memory, caches, SMT)
+    double serial = 0.0;               ///< time inside phases outside parallel runs
+    double bookkeeping = 0.0;          ///< the profiler's own aggregation (included above)
+};
+
+/// Names of Breakdown::rows, in order; also the CSV's phase columns (spaces and '/' → '_').
+const std::vector<std::string>& phaseNames();
+
+Breakdown breakdown(const Measurement& m);
+
+/// max / mean of the positive-sum vector (0 when empty or all zero).
+double maxOverMean(const std::vector<double>& values);
+
+// ---- prediction ---------------------------------------------------------------------------
+
+struct SiteModel {
+    std::string phase;                 ///< as in TaskRunProfile
+    int index = 0;
+    double runs_per_step = 0.0;
+    std::vector<double> task_seconds;  ///< work of each task in one run (mean over runs)
+};
+
+struct CostModel {
+    std::vector<SiteModel> sites;
+    std::map<std::string, double> serial; ///< phase → seconds per step outside its parallel runs
+    double other = 0.0;                ///< seconds per step outside every phase
+    double measured = 0.0;             ///< the reference's measured seconds per step (median)
+    int reference_threads = 1;
+    std::string backend;
+    std::string task_costs;            ///< "mean" or "shortest" (TaskCosts)
+};
+
+/// How a task's cost per run is taken from the profile.
+enum class TaskCosts {
+    Mean,     ///< its mean over the runs: exact on a quiet machine
+    Shortest, ///< its shortest run, rescaled so that the site's total stays the measured mean total:
+              ///< a task preempted by the OS (a busy machine) no longer looks like a heavy stripe,
+              ///< while the work stays what was measured. Assumes the work per task changes little
+              ///< over the repeat (true of a settled pile; a scene far from steady state: use Mean).
+};
+
+/// From a measured profile (normally the 1-thread run: per-task costs without contention).
+CostModel costModel(const Measurement& reference, TaskCosts costs = TaskCosts::Shortest);
+
+struct Prediction {
+    int threads = 0;
+    double seconds = 0.0;              ///< per step
+    double bound = 0.0;                ///< the same with every makespan at its lower bound
+    double speedup = 0.0, efficiency = 0.0;
+    int barrier_threads = 0;           ///< thread count whose empty-run costs were used
+    /// Seconds per step in Breakdown::rows order (colour barrier: b of both colours plus the
+    /// contacts' serial part; other: the step outside phases).
+    std::vector<double> phase_seconds;
+};
+
+/// Predicted time on `threads` workers. `barriers` maps measured thread counts to their empty-run
+/// tables; the largest measured count ≤ min(threads, cores) is used (the smallest if none is).
+/// Weak: every site's task table is repeated `threads` times (the scene grown × threads) and the
+/// serial parts scale with it.
+Prediction predict(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
+                   bool weak);
+
+/// b(k) from a table: the entry for k, else the nearest measured task count (0 for an empty table).
+double barrierCost(const BarrierTable& table, int task_count);
+
+// ---- CSV ----------------------------------------------------------------------------------
+
+struct MachineInfo {
+    std::string cpu;
+    int cores = 0;                     ///< available to this process (affinity)
+    int online = 0;                    ///< online CPUs
+    std::string compiler;
+    std::string flags;
+    std::string tbb;                   ///< runtime version, or empty when not compiled in
+    std::string openmp;                ///< runtime library, or empty
+    std::string omp_wait_policy;       ///< OMP_WAIT_POLICY as set, or empty
+    std::string load_average;          ///< /proc/loadavg's 1-minute value when the measuring began
+};
+
+struct CsvContext {
+    std::string scene;
+    bool weak = false;
+    int repeats = 0;
+    MachineInfo machine;
+};
+
+/// The CSV header (one line, no newline); every row has these columns in this order.
+std::vector<std::string> csvColumns();
+/// A measured row; `ref` is the same backend's reference measurement (speedup, efficiency).
+std::vector<std::string> csvMeasuredRow(const CsvContext& context, const Measurement& m, const Measurement& ref);
+/// A predicted row (measured-only columns empty).
+std::vector<std::string> csvPredictedRow(const CsvContext& context, const CostModel& model, const Prediction& p,
+                                         std::size_t particles, const Simulation::GridInfo& grid);
+/// Joins fields with commas, quoting those with a comma, quote or newline (RFC 4180).
+std::string csvLine(const std::vector<std::string>& fields);
+
+} // namespace particles::app::scale

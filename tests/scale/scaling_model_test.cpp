@@ -1,0 +1,395 @@
+// The arithmetic of `particles scale` on synthetic numbers with known answers: list scheduling,
+// speedup and efficiency, the prediction from a per-stripe cost table, the phase breakdown, the
+// weak-scaling growth of a scene, thread lists and the CSV columns.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "particles/particles.hpp"
+#include "scale/scaling_model.hpp"
+
+namespace particles::test {
+namespace {
+
+using namespace particles::app::scale;
+
+TEST(ScaleListSchedule, KnownMakespans) {
+    // In task order: the long task first keeps worker 0 busy while worker 1 takes the rest.
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({5, 1, 1, 1, 1, 1}, 2), 5.0);
+    // The long task last lands on worker 0 (free at 2, a tie broken to the lowest index): 2 + 5.
+    // LPT would give 5; the executors take tasks in index order, so 7 is the model's answer.
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({1, 1, 1, 1, 5}, 2), 7.0);
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({3, 2, 2}, 2), 4.0);
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({1, 2, 3, 4}, 1), 10.0);   // one worker: the sum
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({1, 2, 3, 4}, 64), 4.0);   // more workers than tasks: the longest
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({1, 2, 3, 4}, 0), 10.0);   // < 1 worker counts as 1
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({}, 4), 0.0);
+}
+
+TEST(ScaleListSchedule, LowerBoundAndGrahamUpperBound) {
+    const std::vector<double> costs = {4, 1, 1, 1, 1, 3, 2, 2, 5, 1};
+    for (int p : {1, 2, 3, 4, 8, 16}) {
+        const double list = listScheduleMakespan(costs, p);
+        const double lower = makespanLowerBound(costs, p);
+        const double sum = std::accumulate(costs.begin(), costs.end(), 0.0);
+        EXPECT_LE(lower, list + 1e-12) << p;
+        EXPECT_LE(list, sum / p + 5.0 + 1e-12) << p; // Graham: ≤ Σ/P + the longest task
+    }
+    EXPECT_DOUBLE_EQ(makespanLowerBound(costs, 2), 10.5);
+    EXPECT_DOUBLE_EQ(makespanLowerBound(costs, 16), 5.0);
+}
+
+TEST(ScaleFormulas, SpeedupAndEfficiency) {
+    // Strong: S = T1/Tp, E = T1/(p·Tp).
+    EXPECT_DOUBLE_EQ(speedup(10.0, 1, 6.0, 2, false), 10.0 / 6.0);
+    EXPECT_DOUBLE_EQ(efficiency(10.0, 1, 6.0, 2, false), 10.0 / 12.0);
+    EXPECT_DOUBLE_EQ(efficiency(10.0, 1, 2.5, 4, false), 1.0);
+    // A reference at 2 threads counts as perfectly efficient up to there.
+    EXPECT_DOUBLE_EQ(speedup(6.0, 2, 4.0, 4, false), 3.0);
+    EXPECT_DOUBLE_EQ(efficiency(6.0, 2, 4.0, 4, false), 0.75);
+    // Weak: E = T1/Tp, S = p·E.
+    EXPECT_DOUBLE_EQ(efficiency(10.0, 1, 12.5, 4, true), 0.8);
+    EXPECT_DOUBLE_EQ(speedup(10.0, 1, 12.5, 4, true), 3.2);
+    EXPECT_DOUBLE_EQ(efficiency(10.0, 1, 10.0, 1, true), 1.0);
+    // Nothing to divide by: zero, not NaN (the test binary traps FE_INVALID and FE_DIVBYZERO).
+    EXPECT_EQ(speedup(10.0, 1, 0.0, 2, false), 0.0);
+    EXPECT_EQ(efficiency(0.0, 1, 1.0, 2, true), 0.0);
+    EXPECT_EQ(efficiency(1.0, 1, 1.0, 0, false), 0.0);
+}
+
+/// Two colours of stripes, one chunked phase, a grid serial part and per-run barriers, in ms.
+CostModel syntheticModel() {
+    CostModel model;
+    model.backend = "synthetic";
+    model.reference_threads = 1;
+    model.sites = {
+        {"contacts", 0, 1.0, {4, 1, 1, 1, 1}}, // even stripes 0, 2, 4, 6, 8
+        {"contacts", 1, 1.0, {2, 2, 2, 2}},    // odd stripes 1, 3, 5, 7
+        {"integrate", 0, 1.0, {1, 1, 1}},      // three chunks
+    };
+    model.serial = {{"grid", 0.5}, {"contacts", 0.0}, {"walls", 0.0}, {"integrate", 0.0}, {"effects", 0.0}};
+    model.other = 0.1;
+    model.measured = 19.6;
+    return model;
+}
+
+std::map<int, BarrierTable> syntheticBarriers() {
+    return {{1, {{3, 0.0}, {4, 0.0}, {5, 0.0}}}, {2, {{3, 0.05}, {4, 0.1}, {5, 0.2}}}};
+}
+
+TEST(ScalePredict, SyntheticStripeTableKnownAnswer) {
+    const CostModel model = syntheticModel();
+    const auto barriers = syntheticBarriers();
+    // P = 1: every task in a row, no barrier: 8 + 8 + 3 + 0.5 + 0.1.
+    const Prediction p1 = predict(model, 1, barriers, /*cores=*/2, false);
+    EXPECT_NEAR(p1.seconds, 19.6, 1e-12);
+    EXPECT_NEAR(p1.speedup, 1.0, 1e-12);
+    EXPECT_EQ(p1.barrier_threads, 1);
+    // P = 2: even {4 | 1,1,1,1} → 4, odd {2,2 | 2,2} → 4, chunks {1,1 | 1} → 2 + b(3) = 2.05,
+    // colour barriers b(5) + b(4) = 0.3, serial 0.5, other 0.1.
+    const Prediction p2 = predict(model, 2, barriers, 2, false);
+    EXPECT_NEAR(p2.seconds, 10.95, 1e-12);
+    ASSERT_EQ(p2.phase_seconds.size(), phaseNames().size());
+    EXPECT_NEAR(p2.phase_seconds[1], 4.0, 1e-12);  // contacts even: the critical path
+    EXPECT_NEAR(p2.phase_seconds[2], 4.0, 1e-12);  // contacts odd
+    EXPECT_NEAR(p2.phase_seconds[3], 0.3, 1e-12);  // colour barrier
+    EXPECT_NEAR(p2.phase_seconds[5], 2.05, 1e-12); // integrate
+    EXPECT_NEAR(p2.phase_seconds[0], 0.5, 1e-12);  // grid: serial only
+    EXPECT_NEAR(p2.speedup, 19.6 / 10.95, 1e-12);
+    EXPECT_NEAR(p2.efficiency, 19.6 / (2 * 10.95), 1e-12);
+    // P = 4 on a 2-core machine: barriers held at the 2-thread values. Even {4 | 1,1 | 1 | 1} → 4,
+    // odd → 2, chunks → 1 + 0.05: 4 + 2 + 1.05 + 0.3 + 0.5 + 0.1.
+    const Prediction p4 = predict(model, 4, barriers, 2, false);
+    EXPECT_EQ(p4.barrier_threads, 2);
+    EXPECT_NEAR(p4.seconds, 7.95, 1e-12);
+    // The longest stripe (4) bounds the even colour from P = 2 on: more workers do not help it.
+    const Prediction p64 = predict(model, 64, barriers, 2, false);
+    EXPECT_NEAR(p64.phase_seconds[1], 4.0, 1e-12);
+    EXPECT_NEAR(p64.seconds, 4 + 2 + 1.05 + 0.3 + 0.5 + 0.1, 1e-12);
+    // The bound replaces each makespan by max(Σ/P, longest): at P = 2, even max(4, 4) = 4, odd 4,
+    // chunks max(1.5, 1) + 0.05.
+    EXPECT_NEAR(p2.bound, 4 + 4 + 1.55 + 0.3 + 0.5 + 0.1, 1e-12);
+}
+
+TEST(ScalePredict, WeakTilesTheTableAndScalesSerialParts) {
+    const CostModel model = syntheticModel();
+    // P = 2, weak: the tables twice. Even {4,1,1,1,1,4,1,1,1,1}: worker 0 takes 4, worker 1 the
+    // four 1s (free at 4), the second 4 goes to worker 0 (tie) → 8, the last 1s to worker 1 → 8.
+    // Odd 8 × 2 on two workers → 8. Chunks 6 × 1 → 3 + b(6 → nearest 5) = 3.2. Barriers b(10 → 5)
+    // + b(8 → 5) = 0.4. Serial 0.5 × 2. Other 0.1.
+    const Prediction p = predict(model, 2, syntheticBarriers(), 2, true);
+    EXPECT_NEAR(p.seconds, 8 + 8 + 3.2 + 0.4 + 1.0 + 0.1, 1e-12);
+    EXPECT_NEAR(p.efficiency, 19.6 / 20.7, 1e-12);
+    EXPECT_NEAR(p.speedup, 2 * 19.6 / 20.7, 1e-12);
+}
+
+TEST(ScalePredict, BarrierLookup) {
+    const BarrierTable t = {{25, 1.0}, {276, 2.0}, {552, 3.0}};
+    EXPECT_EQ(barrierCost(t, 276), 2.0);
+    EXPECT_EQ(barrierCost(t, 30), 1.0);
+    EXPECT_EQ(barrierCost(t, 1000), 3.0);
+    EXPECT_EQ(barrierCost({}, 5), 0.0);
+    // No table at or below the asked count: the smallest measured one.
+    const Prediction p = predict(syntheticModel(), 1, {{2, {{3, 0.05}, {4, 0.1}, {5, 0.2}}}}, 2, false);
+    EXPECT_EQ(p.barrier_threads, 2);
+}
+
+/// A measured run as the runner fills it, with round numbers: 10 steps on 2 threads.
+Measurement syntheticMeasurement() {
+    Measurement m;
+    m.backend = "synthetic";
+    m.threads = 2;
+    m.concurrency = 2;
+    m.threads_seen = 2;
+    m.cores = 2;
+    m.particles = 1000;
+    m.grid.stripes = 5;
+    m.grid.cells_x = 10;
+    m.grid.cells_y = 4;
+    m.grid.stripe_axis = 'x';
+    m.steps = 10;
+    m.repeat_seconds = {1.0, 1.2, 0.9};
+    m.phases.grid = 0.2;
+    m.phases.contacts = 0.5;
+    m.phases.integrate = 0.1;
+    m.phases.total = 0.9;
+    ExecutionProfile& p = m.profile;
+    p.steps = 10;
+    p.concurrency = 2;
+    p.threads_seen = 2;
+    // phase, index, runs, task_seconds, task_min_seconds, thread_seconds, wall, span, busiest, bookkeeping
+    TaskRunProfile even{"contacts", 0, 10, {0.12, 0.04, 0.04}, {0.004, 0.004, 0.004}, {0.12, 0.08}, 0.25, 0.24, 0.12, 0.0};
+    TaskRunProfile odd{"contacts", 1, 10, {0.1, 0.1}, {0.01, 0.01}, {0.1, 0.1}, 0.2, 0.2, 0.1, 0.0};
+    TaskRunProfile grid{"grid", 0, 10, {0.09, 0.09}, {0.009, 0.009}, {0.09, 0.09}, 0.18, 0.18, 0.09, 0.01};
+    TaskRunProfile integrate{"integrate", 0, 10, {0.1}, {0.01}, {0.1, 0.0}, 0.1, 0.1, 0.1, 0.0};
+    p.sites = {integrate, grid, even, odd};
+    return m;
+}
+
+TEST(ScaleBreakdown, RowsAddUpAndShowThreadSpread) {
+    const Measurement m = syntheticMeasurement();
+    const Breakdown b = breakdown(m);
+    ASSERT_EQ(b.rows.size(), phaseNames().size());
+    double sum = 0.0;
+    for (const auto& r : b.rows) sum += r.wall;
+    EXPECT_NEAR(sum, b.total, 1e-12);
+    EXPECT_NEAR(b.total, 0.09, 1e-12);
+    // contacts even: the busiest thread's work, 0.12 s over 10 steps; threads did 0.12 and 0.08.
+    EXPECT_NEAR(b.rows[1].wall, 0.012, 1e-12);
+    EXPECT_NEAR(b.rows[1].min, 0.008, 1e-12);
+    EXPECT_NEAR(b.rows[1].avg, 0.010, 1e-12);
+    EXPECT_NEAR(b.rows[1].max, 0.012, 1e-12);
+    // colour barrier: contacts 0.5 − busiest 0.12 − 0.1 = 0.28; waits 0.5 − 0.22 and 0.5 − 0.18.
+    EXPECT_NEAR(b.rows[3].wall, 0.028, 1e-12);
+    EXPECT_NEAR(b.rows[3].min, 0.028, 1e-12);
+    EXPECT_NEAR(b.rows[3].max, 0.032, 1e-12);
+    // integrate ran on one thread only: min 0.
+    EXPECT_NEAR(b.rows[5].min, 0.0, 1e-12);
+    EXPECT_NEAR(b.rows[5].max, 0.01, 1e-12);
+    EXPECT_NEAR(b.rows[8].wall, 0.01, 1e-12); // other: total 0.9 − phases 0.8
+    EXPECT_EQ(b.stripes_even, 3);
+    EXPECT_EQ(b.stripes_odd, 2);
+    EXPECT_NEAR(b.stripe_imbalance_even, 0.12 / (0.2 / 3), 1e-12);
+    EXPECT_NEAR(b.stripe_imbalance_odd, 1.0, 1e-12);
+    // The first even stripe's mean is 3 times the others', its shortest run is not: preempted.
+    EXPECT_NEAR(b.stripe_imbalance_even_min, 1.0, 1e-12);
+    EXPECT_NEAR(b.thread_imbalance, 0.22 / 0.2, 1e-12);
+    // serial: grid 0.2 − 0.18, contacts 0.5 − 0.45, integrate 0: 0.07 over 10 steps.
+    EXPECT_NEAR(b.serial, 0.007, 1e-12);
+    EXPECT_NEAR(b.bookkeeping, 0.001, 1e-12);
+}
+
+TEST(ScaleCostModel, FromProfile) {
+    Measurement m = syntheticMeasurement();
+    m.threads = 1;
+    const CostModel model = costModel(m, TaskCosts::Mean);
+    ASSERT_EQ(model.sites.size(), 4u);
+    EXPECT_NEAR(model.measured, 0.09, 1e-12);
+    for (const auto& s : model.sites) EXPECT_NEAR(s.runs_per_step, 1.0, 1e-12);
+    EXPECT_NEAR(model.sites[2].task_seconds[0], 0.012, 1e-12); // 0.12 over 10 runs
+    EXPECT_NEAR(model.serial.at("grid"), 0.002, 1e-12);
+    EXPECT_NEAR(model.serial.at("contacts"), 0.005, 1e-12);
+    EXPECT_NEAR(model.other, 0.01, 1e-12);
+    // Grid reorder runs only every 16th step: a site that ran 2 times in 32 steps runs 1/16 per step.
+    m.profile.steps = 32;
+    m.profile.sites[1].runs = 2;
+    EXPECT_NEAR(costModel(m, TaskCosts::Mean).sites[1].runs_per_step, 1.0 / 16.0, 1e-12);
+}
+
+TEST(ScaleCostModel, ShortestRunShapeKeepsTheMeasuredTotal) {
+    Measurement m = syntheticMeasurement();
+    m.threads = 1;
+    // Even stripes: means 0.012, 0.004, 0.004 per run (total 0.02); shortest runs all 0.004, so
+    // the first stripe was preempted, not heavy: shortest-run shape 1:1:1, rescaled to 0.02.
+    const CostModel model = costModel(m, TaskCosts::Shortest);
+    const SiteModel& even = model.sites[2];
+    ASSERT_EQ(even.phase, "contacts");
+    ASSERT_EQ(even.task_seconds.size(), 3u);
+    for (double c : even.task_seconds) EXPECT_NEAR(c, 0.02 / 3, 1e-12);
+    // On two workers: {c | c, c} → 2c, where the means give max(0.012, 0.008) = 0.012.
+    EXPECT_NEAR(listScheduleMakespan(even.task_seconds, 2), 0.04 / 3, 1e-12);
+    EXPECT_NEAR(listScheduleMakespan(costModel(m, TaskCosts::Mean).sites[2].task_seconds, 2), 0.012, 1e-12);
+    // Without shortest runs recorded, the means.
+    for (auto& site : m.profile.sites) site.task_min_seconds.clear();
+    EXPECT_NEAR(costModel(m, TaskCosts::Shortest).sites[2].task_seconds[0], 0.012, 1e-12);
+}
+
+TEST(ScaleThreads, Lists) {
+    EXPECT_EQ(parseThreadList("1,2,4", "--threads"), (std::vector<int>{1, 2, 4}));
+    EXPECT_EQ(parseThreadList("4,2,4,", "--threads"), (std::vector<int>{4, 2}));
+    EXPECT_THROW(parseThreadList("1,x", "--threads"), ConfigError);
+    EXPECT_THROW(parseThreadList("0", "--threads"), ConfigError);
+    EXPECT_THROW(parseThreadList("2.5", "--threads"), ConfigError);
+    EXPECT_THROW(parseThreadList("", "--threads"), ConfigError);
+    EXPECT_EQ(defaultThreadList(1), (std::vector<int>{1}));
+    EXPECT_EQ(defaultThreadList(2), (std::vector<int>{1, 2}));
+    EXPECT_EQ(defaultThreadList(6), (std::vector<int>{1, 2, 4, 6}));
+    EXPECT_EQ(defaultThreadList(16), (std::vector<int>{1, 2, 4, 8, 16}));
+}
+
+const char* kWeakScene = R"(
+[world]
+size = [40.0, 10.0]
+
+[time]
+dt = 1e-4
+
+[[particles]]
+count = 100
+radius = 0.4
+spawn = "hex"
+region = [0.0, 0.0, 20.0, 10.0]
+
+[[particles]]
+count = 50
+radius = 0.4
+spawn = "lattice"
+region = [20.0, 0.0, 40.0, 5.0]
+
+[[particles]]
+count = 30
+radius = 0.3
+spawn = "random"
+region = [20.0, 5.0, 40.0, 10.0]
+seed = 4
+
+[contacts]
+stiffness = 1e4
+damping = 1.0
+
+[walls]
+stiffness = 1e4
+)";
+
+TEST(ScaleWeak, GrowsCountAndAreaAlongTheLongerAxis) {
+    const Scene base = parseScene(kWeakScene, "weak.toml");
+    EXPECT_EQ(weakAxis(base), 0);
+    auto base_executor = makeExecutor("serial", 1);
+    const int base_stripes = Simulation::create(base, *base_executor, {})->gridInfo().stripes;
+    EXPECT_EQ(base_stripes, 24); // 49 columns of just over 0.8 (40 / 0.8 rounds down), the last stripe 3 wide
+    for (int p : {1, 2, 3, 8}) {
+        const Scene grown = growScene(base, p);
+        EXPECT_DOUBLE_EQ(grown.world_size[0], 40.0 * p);
+        EXPECT_DOUBLE_EQ(grown.world_size[1], 10.0);
+        EXPECT_DOUBLE_EQ(grown.world_size[0] * grown.world_size[1], p * base.world_size[0] * base.world_size[1]);
+        ASSERT_EQ(grown.groups.size(), 3u);
+        for (std::size_t g = 0; g < 3; ++g) {
+            EXPECT_EQ(grown.groups[g].count, p * base.groups[g].count);
+            EXPECT_DOUBLE_EQ(grown.groups[g].region[0], p * base.groups[g].region[0]);
+            EXPECT_DOUBLE_EQ(grown.groups[g].region[2], p * base.groups[g].region[2]);
+            EXPECT_DOUBLE_EQ(grown.groups[g].region[1], base.groups[g].region[1]);
+            EXPECT_DOUBLE_EQ(grown.groups[g].region[3], base.groups[g].region[3]);
+        }
+        // The grown scene builds and holds p times the disks.
+        auto executor = makeExecutor("serial", 1);
+        auto sim = Simulation::create(grown, *executor, {});
+        EXPECT_EQ(sim->particleCount(), static_cast<std::size_t>(180 * p));
+        // The parallelism grows with the work (give or take the rounding of the column count).
+        EXPECT_GE(sim->gridInfo().stripes, p * base_stripes);
+        EXPECT_LE(sim->gridInfo().stripes, p * (base_stripes + 1));
+    }
+}
+
+TEST(ScaleWeak, TallWorldGrowsAlongY) {
+    Scene base = parseScene(kWeakScene, "weak.toml", {"world.size=[10.0, 40.0]", "particles[0].region=[0,0,10,20]",
+                                                      "particles[1].region=[0,20,5,40]", "particles[2].region=[5,20,10,40]"});
+    EXPECT_EQ(weakAxis(base), 1);
+    const Scene grown = growScene(base, 4);
+    EXPECT_DOUBLE_EQ(grown.world_size[0], 10.0);
+    EXPECT_DOUBLE_EQ(grown.world_size[1], 160.0);
+    EXPECT_DOUBLE_EQ(grown.groups[1].region[1], 80.0);
+    EXPECT_DOUBLE_EQ(grown.groups[1].region[3], 160.0);
+}
+
+TEST(ScaleWeak, RefusesListAndFileGroups) {
+    const std::string list = std::string(kWeakScene) + R"(
+[[particles]]
+spawn = "list"
+positions = [[1.0, 9.0], [3.0, 9.0]]
+radius = 0.4
+)";
+    const Scene scene = parseScene(list, "list.toml");
+    try {
+        growScene(scene, 2);
+        FAIL() << "a list group was grown";
+    } catch (const ConfigError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("particles[3]"), std::string::npos) << what;
+        EXPECT_NE(what.find("spawn = \"list\""), std::string::npos) << what;
+        EXPECT_NE(what.find("--weak"), std::string::npos) << what;
+    }
+    Scene file = parseScene(kWeakScene, "weak.toml");
+    file.groups[0].spawn = SpawnKind::File;
+    file.groups[0].file = "/tmp/x.h5";
+    EXPECT_THROW(growScene(file, 2), ConfigError);
+    EXPECT_THROW(growScene(file, 1), ConfigError); // refused at every factor, also 1
+}
+
+TEST(ScaleCsv, ColumnsAndRows) {
+    const std::vector<std::string> columns = csvColumns();
+    const std::vector<std::string> lead = {"scene", "mode", "kind", "backend", "threads", "concurrency", "threads_seen",
+                                           "oversubscribed", "cores", "growth", "particles"};
+    ASSERT_GE(columns.size(), lead.size());
+    EXPECT_TRUE(std::equal(lead.begin(), lead.end(), columns.begin()));
+    for (const char* name : {"seconds_median", "seconds_min", "seconds_max", "ms_per_step", "particle_steps_per_s", "speedup",
+                             "efficiency", "stripes", "stripes_even", "stripes_odd", "stripe_imbalance_even",
+                             "stripe_imbalance_odd", "stripe_imbalance_even_min", "thread_imbalance", "bound_ms", "grid_sort_ms", "contacts_even_ms",
+                             "contacts_odd_avg_ms", "colour_barrier_max_ms", "walls_min_ms", "integrate_ms", "effects_ms",
+                             "output_ms", "other_ms", "work_ms", "cpu", "compiler", "flags", "tbb", "openmp", "omp_wait_policy",
+                             "load_average"})
+        EXPECT_NE(std::find(columns.begin(), columns.end(), name), columns.end()) << name;
+    std::vector<std::string> sorted = columns;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "a column name repeats";
+
+    CsvContext context;
+    context.scene = "a,b.toml";
+    context.repeats = 3;
+    context.machine.cpu = "CPU \"X\"";
+    const Measurement m = syntheticMeasurement();
+    const auto row = csvMeasuredRow(context, m, m);
+    ASSERT_EQ(row.size(), columns.size());
+    auto at = [&](const std::vector<std::string>& r, const std::string& name) {
+        return r[std::find(columns.begin(), columns.end(), name) - columns.begin()];
+    };
+    EXPECT_EQ(at(row, "kind"), "measured");
+    EXPECT_EQ(at(row, "threads_seen"), "2");
+    EXPECT_EQ(at(row, "seconds_median"), "1");
+    EXPECT_EQ(at(row, "ms_per_step"), "100");
+    EXPECT_EQ(at(row, "speedup"), "2"); // its own reference at 2 threads: S = p_ref · T_ref / T_p
+    const Prediction p = predict(syntheticModel(), 4, syntheticBarriers(), 2, false);
+    const auto predicted = csvPredictedRow(context, syntheticModel(), p, 1000, m.grid);
+    ASSERT_EQ(predicted.size(), columns.size());
+    EXPECT_EQ(at(predicted, "kind"), "predicted");
+    EXPECT_EQ(at(predicted, "threads"), "4");
+    EXPECT_EQ(at(predicted, "ms_per_step"), "7950");
+    EXPECT_EQ(at(predicted, "threads_seen"), "");
+    // RFC 4180 quoting.
+    EXPECT_EQ(csvLine({"a", "b,c", "d\"e"}), "a,\"b,c\",\"d\"\"e\"");
+}
+
+} // namespace
+} // namespace particles::test

@@ -13,6 +13,11 @@ add_executable(particles
   scale/scaling_model.cpp
   scale/scale_runner.cpp
   scale/machine_info.cpp
+  accuracy/accuracy_command.cpp
+  accuracy/study.cpp
+  accuracy/scenarios.cpp
+  accuracy/reference.cpp
+  accuracy/report.cpp
 )
 target_include_directories(particles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(particles PRIVATE particles::core particles::h5md CLI11::CLI11 fmt::fmt)

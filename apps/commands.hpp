@@ -57,5 +57,6 @@ Subcommand addInfoCommand(CLI::App& app);
 Subcommand addRenderCommand(CLI::App& app);
 Subcommand addSweepCommand(CLI::App& app);
 Subcommand addScaleCommand(CLI::App& app);
+Subcommand addAccuracyCommand(CLI::App& app);
 
 } // namespace particles::app

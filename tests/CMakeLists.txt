@@ -109,3 +109,20 @@ if(TARGET particles::render)
   add_dependencies(render_tests particles)
   gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 endif()
+
+# `particles accuracy` (issue 5): the references, the metrics of known cases on the quick grid,
+# the target table, and the command end to end. The study's sources come from apps/accuracy/.
+add_executable(accuracy_tests
+  support/test_main.cpp
+  accuracy/accuracy_study_test.cpp
+  accuracy/accuracy_cli_test.cpp
+  ${PROJECT_SOURCE_DIR}/apps/accuracy/study.cpp
+  ${PROJECT_SOURCE_DIR}/apps/accuracy/scenarios.cpp
+  ${PROJECT_SOURCE_DIR}/apps/accuracy/reference.cpp
+  ${PROJECT_SOURCE_DIR}/apps/accuracy/report.cpp
+)
+target_include_directories(accuracy_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(accuracy_tests PRIVATE particles::core GTest::gtest fmt::fmt)
+target_compile_definitions(accuracy_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>")
+add_dependencies(accuracy_tests particles)
+gtest_discover_tests(accuracy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")

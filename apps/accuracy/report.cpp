@@ -100,7 +100,10 @@ std::vector<TargetResult> evaluateTargets(const std::vector<Row>& rows) {
         for (const Row& row : rows) {
             if (row.scene != t.scene || row.status != "ok") continue;
             if (row.variant == "float32" && row.steps_per_contact == 50) r.baseline = &row;
-            if (findVariant(row.variant).kind != VariantKind::Compare) continue;
+            // The clamp is another model with another reference, and consistency runs must merely
+            // agree: neither competes for the same physics.
+            const Variant& v = findVariant(row.variant);
+            if (v.kind != VariantKind::Compare || v.clamp) continue;
             const auto it = row.errors.find(t.metric);
             // Quiet comparisons: a NaN error or cost (never measured) is simply not a candidate.
             if (it == row.errors.end() || !std::islessequal(it->second, t.tolerance) || std::isnan(row.cost_median)) continue;

@@ -37,6 +37,8 @@ struct TargetResult {
     const Row* cheapest = nullptr;  ///< null: no variant reached it
     const Row* baseline = nullptr;  ///< the default (float32 at N_c = 50) of that scene, if run
 };
+/// For each target, the cheapest (median cost) row of its scene with status ok whose error is
+/// within the tolerance, among Compare variants that do not clamp.
 std::vector<TargetResult> evaluateTargets(const std::vector<Row>& rows);
 
 /// The target table as aligned text (terminal) or a Markdown table (README).

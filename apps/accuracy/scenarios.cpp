@@ -70,13 +70,18 @@ struct Random {
     }
 };
 
-/// Keeps at most `limit` points of a series (every k-th, and the last).
+/// Keeps at most `limit` points of a series: of each run of consecutive points, the one of the
+/// largest |value| (so the envelope of an oscillating error survives).
 std::vector<std::array<double, 2>> decimate(const std::vector<std::array<double, 2>>& series, std::size_t limit) {
     if (series.size() <= limit) return series;
     const std::size_t every = (series.size() + limit - 1) / limit;
     std::vector<std::array<double, 2>> out;
-    for (std::size_t i = 0; i < series.size(); i += every) out.push_back(series[i]);
-    if (out.back() != series.back()) out.push_back(series.back());
+    for (std::size_t i = 0; i < series.size(); i += every) {
+        std::array<double, 2> best = series[i];
+        for (std::size_t j = i; j < std::min(series.size(), i + every); ++j)
+            if (std::abs(series[j][1]) > std::abs(best[1])) best = series[j];
+        out.push_back(best);
+    }
     return out;
 }
 
@@ -335,7 +340,7 @@ std::string manyBodyToml(const std::string& comment, std::array<double, 2> world
 class GasScenario : public Scenario {
 public:
     explicit GasScenario(bool quick) {
-        const int side = quick ? 8 : 16;
+        const int side = quick ? 8 : 20;
         m_duration_tc = quick ? 50 : 200;
         // Packing fraction 0.4 in a square box; one disk per cell of a square lattice, jittered.
         const double phi = 0.4;
@@ -442,7 +447,7 @@ public:
             m_world = {4.0 * kRadius, 2.0 * kRadius * (m_count + 5)};
             m_sides = "[\"bottom\"]";
         } else {
-            const int n = quick ? 5 : 10;
+            const int n = quick ? 5 : 15;
             m_count = n * n;
             m_duration_tc = quick ? 200 : 1000;
             const double rise = std::sqrt(3.0) * kRadius;

@@ -188,6 +188,7 @@ TEST(AccuracyReport, TargetPicksTheCheapestVariantThatMeetsIt) {
         synthetic("float32", 50, 0.02, 1.0),         synthetic("float32", 100, 0.009, 2.0),
         synthetic("float64", 100, 0.0095, 1.5),      synthetic("float64_extrapolated", 20, 0.0008, 0.9),
         synthetic("velocity_verlet", 20, 0.0001, 0.1), // consistency runs never compete
+        synthetic("float64_clamp", 20, 0.0001, 0.2),   // nor does the clamp (another model)
         synthetic("float32_rsqrt", 10, nan, 0.01),   // no error measured: not a candidate
     };
     Row unstable = synthetic("float32_impulse", 5, 0.0, 0.001);

@@ -126,3 +126,22 @@ target_link_libraries(accuracy_tests PRIVATE particles::core GTest::gtest fmt::f
 target_compile_definitions(accuracy_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>")
 add_dependencies(accuracy_tests particles)
 gtest_discover_tests(accuracy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# Hard cases H1–H15 of NUMERICS.md §3 (issue 4): one suite per case (test names contain "Hard"),
+# each from a scene file under hard_cases/scenes/. Every test writes its measured figures to
+# hard_results/<Suite>.<Test>.csv, which scripts/hard-cases-table prints as the README table.
+# PARTICLES_HARD_SMALL=1 (scripts/test.sh, sanitizer builds) shortens the long runs.
+add_executable(hard_case_tests
+  support/test_main.cpp
+  hard_cases/collision_cases_test.cpp
+  hard_cases/robustness_cases_test.cpp
+  hard_cases/stability_cases_test.cpp
+)
+target_include_directories(hard_case_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hard_case_tests PRIVATE particles::core particles::h5md GTest::gtest)
+target_compile_definitions(hard_case_tests PRIVATE
+  PARTICLES_HARD_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/hard_cases/scenes"
+  PARTICLES_HARD_RESULTS="${CMAKE_CURRENT_BINARY_DIR}/hard_results"
+  PARTICLES_BINARY="$<TARGET_FILE:particles>")
+add_dependencies(hard_case_tests particles)
+gtest_discover_tests(hard_case_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")

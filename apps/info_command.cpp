@@ -28,14 +28,17 @@ int infoCommand(const InfoArgs& args) {
         fmt::print("  steps per contact  {:.4g}\n", ts.steps_per_contact);
         fmt::print("  dt_crit (pile)     {:.6g} s; dt/dt_crit = {:.3f} (auto stays <= 0.3)\n", ts.dt_critical,
                    ts.dt / ts.dt_critical);
-        fmt::print("  design speed       {:.6g} m/s (r_max·sqrt(k/m_eff): faster disks may pass through)\n",
-                   ts.radius_max * std::sqrt(std::max(scene.contacts.enabled ? scene.contacts.stiffness : 0.0,
-                                                      scene.walls.enabled ? scene.walls.stiffness : 0.0) /
-                                             (0.5 * ts.mass_min)));
+        fmt::print("  design speed       {:.6g} m/s (overlap 1 % of the smallest radius: 0.01·r_min·omega0, NUMERICS.md H5)\n",
+                   ts.design_speed);
+        fmt::print("  warning speed      {:.6g} m/s (overlap {:.3g} % = contacts.overlap_warning; the run warns)\n",
+                   ts.warning_speed, 100.0 * scene.contacts.overlap_warning);
+        fmt::print("  pass-through speed {:.6g} m/s (overlap = r_min: faster disks may pass through)\n",
+                   ts.design_speed * 100.0);
     } else {
         fmt::print("  no contacts or walls: no stability limit from springs\n");
     }
     fmt::print("  steps              {} (t = {:.6g} s)\n", scene.time.steps, scene.time.steps * ts.dt);
+    if (sim->relaxReport().ran) fmt::print("  {}\n", sim->relaxReport().summary());
 
     const auto grid = sim->gridInfo();
     if (grid.stripes > 0) {

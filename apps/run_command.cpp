@@ -65,6 +65,12 @@ void printSummary(const Simulation& sim, const Executor& executor, std::int64_t 
     const Observables o = sim.observables();
     fmt::print("final: kinetic energy {:.6g} J, total energy {:.6g} J, max overlap {:.4g} m, {} contacts\n",
                o.kinetic_energy, o.total_energy, o.max_overlap, o.contact_count);
+    const auto& ts = sim.timeStepInfo();
+    if (ts.radius_min > 0 && sim.maxOverlapSeen() > 0)
+        fmt::print("deepest overlap of the run: {:.4g} m = {:.3g} % of the smallest radius, at step {} (design speed {:.4g} m/s "
+                   "for 1 %)\n",
+                   sim.maxOverlapSeen(), 100.0 * sim.maxOverlapSeen() / ts.radius_min, sim.maxOverlapStep(), ts.design_speed);
+    if (sim.relaxReport().ran) fmt::print("{}\n", sim.relaxReport().summary());
     if (!trajectory.empty()) fmt::print("trajectory: {} ({} frames)\n", trajectory, frames);
 }
 
@@ -114,6 +120,7 @@ int runCommand(const RunArgs& args) {
     std::vector<std::string> warnings;
     auto sim = Simulation::create(scene, *executor, options, &warnings);
     printWarnings(warnings);
+    if (sim->relaxReport().ran && !sim->relaxReport().converged) printWarnings({sim->relaxReport().summary()});
     if (resuming) {
         sim->restore(resume.checkpoint);
         if (total_steps < sim->step())
@@ -161,6 +168,7 @@ int runCommand(const RunArgs& args) {
             const std::int64_t next_frame = (sim->step() / every + 1) * every;
             const std::int64_t target = std::min({total_steps, next_frame, sim->step() + 256});
             sim->advance(target - sim->step());
+            printWarnings(sim->takeWarnings());
             progress.update(sim->step() - first_step);
             if (writer && sim->step() % every == 0) {
                 writeFrame();
@@ -169,6 +177,7 @@ int runCommand(const RunArgs& args) {
         }
     } catch (const SimulationError& e) {
         progress.finish();
+        printWarnings(sim->takeWarnings());
         if (writer) {
             // Write the last good state: back to the last checkpoint, forward to the step before.
             sim->restore(checkpoint);

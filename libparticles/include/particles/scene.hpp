@@ -63,6 +63,9 @@ struct ContactSettings {
     double stiffness = 1e5;   ///< k (unit: N/m)
     double damping = 0.0;     ///< c (unit: N·s/m)
     bool clamp = false;       ///< cut the attractive tail: F = max(F, 0) (NUMERICS.md §2.2)
+    /// Warn when an overlap exceeds this fraction of the smallest radius (NUMERICS.md H5): the
+    /// contact is then beyond its design speed and close to passing through.
+    double overlap_warning = 0.1;
 };
 
 /// The world's edges as spring-dashpot contacts with infinite mass.
@@ -95,6 +98,45 @@ struct VelocityThresholdSettings {
     double min_speed = 0.0;   ///< (unit: m/s)
 };
 
+/// How a step is computed (NUMERICS.md §4.2). Not an effect: the defaults are the engine's own
+/// method, and the other levels exist to measure what accuracy costs (`particles accuracy`) and to
+/// reproduce the seed's failures (H9, H13).
+enum class StateForm { Displacement, Absolute };
+enum class DashpotVelocity { Lagged, Extrapolated };
+enum class SqrtMode { Exact, Rsqrt, RsqrtCancellationFree, RsqrtNewton };
+enum class CollisionResponse { Force, Impulse };
+enum class Integrator { PositionVerlet, VelocityVerlet, SymplecticEuler };
+
+struct NumericsSettings {
+    /// displacement: (x, d = x − x_prev); absolute: (x, x_prev), the seed's form, whose velocity
+    /// x − x_prev loses digits far from the origin in float32.
+    StateForm state = StateForm::Displacement;
+    /// lagged: the dashpot sees (x − x_prev)/dt; extrapolated: + ½·a_prev·dt (second order in e,
+    /// smaller stable range, NUMERICS.md §1.2).
+    DashpotVelocity dashpot_velocity = DashpotVelocity::Lagged;
+    /// exact: sqrt and δ = (S² − d²)/(S + d). rsqrt: 1/d from the bit trick with one Newton step
+    /// (relative error ≤ 1.75e-3) and δ = S − d, the seed's way; rsqrt_cancellation_free: the
+    /// same 1/d with δ = (S² − d²)/(S + d); rsqrt_newton: one more Newton step, δ = S − d.
+    SqrtMode sqrt = SqrtMode::Exact;
+    /// force: contacts accumulate accelerations; impulse: each pair changes the two velocities at
+    /// once (the seed's "move the previous positions"), so later pairs see the change.
+    CollisionResponse response = CollisionResponse::Force;
+    /// position_verlet (x, d); velocity_verlet (x, v: kick, drift, force, kick); symplectic_euler
+    /// (x, v: v += a·dt, x += v·dt). The three give the same positions up to round-off
+    /// (NUMERICS.md §2.4).
+    Integrator integrator = Integrator::PositionVerlet;
+};
+
+/// Relaxation of deep overlaps before step 0 (NUMERICS.md H2): overdamped steps, x += a·dt² with
+/// the displacement capped at max_speed·dt, until the largest overlap is at most
+/// max_overlap × the smallest radius. Velocities are then the spawned ones.
+struct RelaxSettings {
+    bool enabled = false;
+    double max_overlap = 0.01;       ///< target, as a fraction of the smallest radius
+    double max_speed = 0.0;          ///< (unit: m/s) displacement cap per step / dt; 0 = 0.1·R_min/dt
+    std::int64_t max_steps = 100000; ///< give up (with a warning) after this many
+};
+
 struct OutputSettings {
     std::string trajectory;   ///< H5MD path; empty = no trajectory unless -o is given
     std::int64_t every = 100; ///< steps between frames
@@ -122,6 +164,8 @@ struct Scene {
     DragSettings drag;
     AttractorSettings attractor;
     VelocityThresholdSettings velocity_threshold;
+    NumericsSettings numerics;
+    RelaxSettings relax;
     OutputSettings output;
     RenderSettings render;
 };
@@ -157,5 +201,10 @@ std::string sceneToToml(const Scene& scene);
 
 const char* toString(SpawnKind kind);
 const char* toString(Precision precision);
+const char* toString(StateForm state);
+const char* toString(DashpotVelocity velocity);
+const char* toString(SqrtMode mode);
+const char* toString(CollisionResponse response);
+const char* toString(Integrator integrator);
 
 } // namespace particles

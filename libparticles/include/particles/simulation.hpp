@@ -50,6 +50,21 @@ struct Checkpoint {
     int precision_bits = 32;
     std::vector<std::int64_t> id;
     std::vector<double> x, y, dx, dy, ax, ay, radius, inv_mass;
+    /// numerics.dashpot_velocity = "extrapolated" only: the accelerations of the step before
+    /// (a_prev), held in memory for the engine's own recovery; not stored in trajectory files.
+    std::vector<double> prev_ax, prev_ay;
+};
+
+/// What the relaxation phase ([relax], NUMERICS.md H2) did before step 0.
+struct RelaxReport {
+    bool ran = false;
+    bool converged = false;
+    std::int64_t steps = 0;
+    double initial_max_overlap = 0.0; ///< (unit: m) largest overlap over contacts and walls at spawn
+    double final_max_overlap = 0.0;   ///< (unit: m) after relaxation
+    double target_overlap = 0.0;      ///< (unit: m) max_overlap × R_min
+    double speed_cap = 0.0;           ///< (unit: m/s) displacement cap per step / dt
+    std::string summary() const;      ///< one line for the run summary
 };
 
 /// What a file spawn needs from a trajectory's last frame (read by particles::h5md, which the core
@@ -83,6 +98,12 @@ struct TimeStepInfo {
     double dt_ceiling = 0.0;         ///< 0.3 · dt_critical, the most "auto" ever picks
     double mass_min = 0.0;
     double radius_max = 0.0;
+    double radius_min = 0.0;
+    /// Impact speed at which the stiffest, lightest contact overlaps by 1 % of the smallest radius
+    /// (δ_max ≈ v/ω0, NUMERICS.md H5): 0.01·R_min·ω0. 0 without contacts or walls.
+    double design_speed = 0.0;
+    /// The same for contacts.overlap_warning × R_min: faster impacts raise the overlap warning.
+    double warning_speed = 0.0;
     std::string governing;           ///< which contact sets t_c ("disk pair" or "wall")
 };
 
@@ -140,6 +161,19 @@ public:
     static std::unique_ptr<Simulation> create(const Scene& scene, Executor& executor,
                                               const SimulationOptions& options,
                                               std::vector<std::string>* warnings = nullptr);
+
+    /// Changes the time step between steps (NUMERICS.md H12, time-corrected Verlet): the state is
+    /// rescaled so the step-centred velocity is continuous. Throws ConfigError above the stable
+    /// limit unless the simulation was created with force_dt.
+    virtual void setDt(double dt) = 0;
+
+    /// Warnings raised while stepping since the last call (an overlap beyond
+    /// contacts.overlap_warning × R_min, naming the pair and step), oldest first.
+    virtual std::vector<std::string> takeWarnings() = 0;
+    /// The largest overlap seen over contacts and walls since the start (unit: m), with its step.
+    virtual double maxOverlapSeen() const = 0;
+    virtual std::int64_t maxOverlapStep() const = 0;
+    virtual const RelaxReport& relaxReport() const = 0;
 
     /// Advances `steps` steps. Throws SimulationError naming the particle id, its position, the
     /// step and the likely cause when a value turns non-finite or a disk leaves the world. The

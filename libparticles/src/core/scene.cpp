@@ -37,4 +37,27 @@ const char* toString(Precision precision) {
     return "?";
 }
 
+const char* toString(StateForm state) { return state == StateForm::Absolute ? "absolute" : "displacement"; }
+const char* toString(DashpotVelocity velocity) {
+    return velocity == DashpotVelocity::Extrapolated ? "extrapolated" : "lagged";
+}
+const char* toString(SqrtMode mode) {
+    switch (mode) {
+    case SqrtMode::Exact: return "exact";
+    case SqrtMode::Rsqrt: return "rsqrt";
+    case SqrtMode::RsqrtCancellationFree: return "rsqrt_cancellation_free";
+    case SqrtMode::RsqrtNewton: return "rsqrt_newton";
+    }
+    return "?";
+}
+const char* toString(CollisionResponse response) { return response == CollisionResponse::Impulse ? "impulse" : "force"; }
+const char* toString(Integrator integrator) {
+    switch (integrator) {
+    case Integrator::PositionVerlet: return "position_verlet";
+    case Integrator::VelocityVerlet: return "velocity_verlet";
+    case Integrator::SymplecticEuler: return "symplectic_euler";
+    }
+    return "?";
+}
+
 } // namespace particles

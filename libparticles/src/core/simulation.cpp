@@ -212,12 +212,17 @@ public:
                                                        : spawnParticles(scene, options.frame_loader);
         const std::size_t n = spawned.size();
         double mass_min = std::numeric_limits<double>::infinity(), radius_max = 0.0;
+        double radius_min = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < n; ++i) {
             mass_min = std::min(mass_min, spawned.mass[i]);
             // The stored (Real) radius: a resumed run derives the same grid from its checkpoint.
             radius_max = std::max(radius_max, static_cast<double>(static_cast<Real>(spawned.radius[i])));
+            radius_min = std::min(radius_min, static_cast<double>(static_cast<Real>(spawned.radius[i])));
         }
-        m_time_step = analyseTimeStep(scene, mass_min, radius_max, options.force_dt || options.resume_from, warnings);
+        if (n == 0) radius_min = 0.0;
+        m_time_step = analyseTimeStep(scene, mass_min, radius_min, radius_max, options.force_dt || options.resume_from,
+                                      warnings);
+        m_overlap_threshold = scene.contacts.overlap_warning * radius_min;
         if (options.resume_from) {
             // The stored dt, not one recomputed from float-rounded masses: bit-for-bit continuation.
             m_time_step.dt = options.resume_from->dt;
@@ -233,12 +238,17 @@ public:
             m_store.ax.clear();
             m_store.ay.clear();
         }
+        if (m_form == Form::Absolute || m_form == Form::Extrapolated) {
+            m_vx.assign(n, Real(0));
+            m_vy.assign(n, Real(0));
+        }
+        if (m_form == Form::Extrapolated) {
+            m_pax.assign(n, Real(0));
+            m_pay.assign(n, Real(0));
+        }
         for (std::size_t i = 0; i < n; ++i) {
             m_store.x[i] = static_cast<Real>(spawned.x[i]);
             m_store.y[i] = static_cast<Real>(spawned.y[i]);
-            // The dashpot of the first force evaluation sees v0 (H12).
-            m_store.dx[i] = static_cast<Real>(spawned.vx[i] * m_dt);
-            m_store.dy[i] = static_cast<Real>(spawned.vy[i] * m_dt);
             m_store.radius[i] = static_cast<Real>(spawned.radius[i]);
             m_store.inv_mass[i] = static_cast<Real>(1.0 / spawned.mass[i]);
             m_store.id[i] = static_cast<std::uint32_t>(i);
@@ -249,15 +259,19 @@ public:
             m_grid.configure(scene.world_size[0], scene.world_size[1], 2.0 * radius_max, std::max<std::size_t>(4 * n, 1024));
         }
         m_chunk_ok.assign(std::max(1, chunkCount(n)), 1);
-        computeForces(/*reorder=*/true);
-        // d_0 = v0·dt − ½·a_0·dt² (H12): the first step then lands on x0 + v0·dt + ½·a0·dt².
-        const Real half_dt2 = static_cast<Real>(0.5 * m_dt * m_dt);
-        const Real gx = static_cast<Real>(gravityX()), gy = static_cast<Real>(gravityY());
+        if (m_has_grid) m_stripe_overlap.assign(std::max(1, m_grid.stripeCount()), {});
+        m_wall_overlap.assign(std::max({1, chunkCount(n), m_has_grid ? m_grid.stripeCount() : 0}), {});
+        if (scene.relax.enabled && !options.resume_from) relax();
+        // The dashpot of the first force evaluation sees v0 (H12).
         for (std::size_t i = 0; i < n; ++i) {
-            const Real ax = m_has_accel ? m_store.ax[i] : Real(0), ay = m_has_accel ? m_store.ay[i] : Real(0);
-            m_store.dx[i] -= (ax + gx) * half_dt2;
-            m_store.dy[i] -= (ay + gy) * half_dt2;
+            const std::size_t id = m_store.id[i];
+            setVelocityState(i, static_cast<Real>(spawned.vx[id]), static_cast<Real>(spawned.vy[id]));
         }
+        computeForces(/*reorder=*/true);
+        checkOverlap();
+        if (warnings)
+            for (auto& w : takeWarnings()) warnings->push_back(std::move(w));
+        startUp();
         resetPhaseTimes();
     }
 
@@ -268,7 +282,59 @@ public:
     }
 
     std::int64_t step() const override { return m_step; }
-    double time() const override { return static_cast<double>(m_step) * m_dt; }
+    // step·dt until the first setDt(); from then on, the time of that change plus steps since.
+    double time() const override { return m_time0 + static_cast<double>(m_step - m_step0) * m_dt; }
+
+    void setDt(double dt) override {
+        if (!(dt > 0.0) || !std::isfinite(dt)) throw ConfigError("setDt: dt must be a finite number > 0, got " + num(dt));
+        if (m_time_step.dt_critical > 0 && dt > m_time_step.dt_critical && !m_options.force_dt)
+            throw ConfigError("setDt: dt = " + num(dt) + " s is above the stable limit " + num(m_time_step.dt_critical) +
+                              " s (NUMERICS.md §1.3)");
+        const std::size_t n = m_store.size();
+        // Keep v = d/dt + ½·(a+g)·dt: d' = (v − ½·(a+g)·dt')·dt' (velocity Verlet stores v itself).
+        for (std::size_t i = 0; i < n; ++i) {
+            const double ax = accelX(i), ay = accelY(i);
+            const double vx = stepVelocityX(i), vy = stepVelocityY(i);
+            switch (m_form) {
+            case Form::Displacement:
+            case Form::Extrapolated:
+                m_store.dx[i] = static_cast<Real>((vx - 0.5 * ax * dt) * dt);
+                m_store.dy[i] = static_cast<Real>((vy - 0.5 * ay * dt) * dt);
+                if (m_form == Form::Extrapolated) {
+                    m_vx[i] = m_store.dx[i] + Real(0.5 * dt * dt) * m_pax[i];
+                    m_vy[i] = m_store.dy[i] + Real(0.5 * dt * dt) * m_pay[i];
+                }
+                break;
+            case Form::Absolute: {
+                const Real dx = static_cast<Real>((vx - 0.5 * ax * dt) * dt), dy = static_cast<Real>((vy - 0.5 * ay * dt) * dt);
+                m_store.dx[i] = m_store.x[i] - dx;
+                m_store.dy[i] = m_store.y[i] - dy;
+                m_vx[i] = m_store.x[i] - m_store.dx[i];
+                m_vy[i] = m_store.y[i] - m_store.dy[i];
+                break;
+            }
+            case Form::SymplecticEuler:
+                m_store.dx[i] = static_cast<Real>(vx - 0.5 * ax * dt);
+                m_store.dy[i] = static_cast<Real>(vy - 0.5 * ay * dt);
+                break;
+            case Form::VelocityVerlet: break;
+            }
+        }
+        m_time0 = time();
+        m_step0 = m_step;
+        m_dt = dt;
+        m_time_step.dt = dt;
+        if (m_time_step.contact_time > 0) m_time_step.steps_per_contact = m_time_step.contact_time / dt;
+    }
+
+    std::vector<std::string> takeWarnings() override {
+        std::vector<std::string> out;
+        out.swap(m_runtime_warnings);
+        return out;
+    }
+    double maxOverlapSeen() const override { return m_overlap_seen; }
+    std::int64_t maxOverlapStep() const override { return m_overlap_seen_step; }
+    const RelaxReport& relaxReport() const override { return m_relax; }
     double dt() const override { return m_dt; }
     std::size_t particleCount() const override { return m_store.size(); }
     const Scene& scene() const override { return m_scene; }
@@ -315,15 +381,14 @@ public:
         out.time = time();
         out.position.resize(2 * n);
         out.velocity.resize(2 * n);
-        const double inv_dt = 1.0 / m_dt, half_dt = 0.5 * m_dt;
         m_executor.parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             for (std::size_t id = begin; id < end; ++id) {
                 const std::size_t i = m_store.index_of_id[id];
                 out.position[2 * id] = m_store.x[i];
                 out.position[2 * id + 1] = m_store.y[i];
-                out.velocity[2 * id] = velocity(m_store.dx[i], accelX(i), inv_dt, half_dt);
-                out.velocity[2 * id + 1] = velocity(m_store.dy[i], accelY(i), inv_dt, half_dt);
+                out.velocity[2 * id] = stepVelocityX(i);
+                out.velocity[2 * id + 1] = stepVelocityY(i);
             }
         });
         out.observables = observables();
@@ -338,7 +403,6 @@ public:
             std::int64_t contacts = 0;
         };
         std::vector<Partial> per_chunk(chunks);
-        const double inv_dt = 1.0 / m_dt, half_dt = 0.5 * m_dt;
         const double gx = gravityX(), gy = gravityY();
         const SpringDamper<double> wall{m_scene.walls.stiffness, m_scene.walls.damping, m_scene.walls.clamp};
         const double W = m_scene.world_size[0], H = m_scene.world_size[1];
@@ -348,8 +412,7 @@ public:
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             for (std::size_t i = begin; i < end; ++i) {
                 const double m = 1.0 / static_cast<double>(m_store.inv_mass[i]);
-                const double vx = velocity(m_store.dx[i], accelX(i), inv_dt, half_dt);
-                const double vy = velocity(m_store.dy[i], accelY(i), inv_dt, half_dt);
+                const double vx = stepVelocityX(i), vy = stepVelocityY(i);
                 p.kinetic += 0.5 * m * (vx * vx + vy * vy);
                 const double x = m_store.x[i], y = m_store.y[i], r = m_store.radius[i];
                 p.potential -= m * (gx * x + gy * y);
@@ -434,6 +497,12 @@ public:
         copy(m_store.ay, out.ay);
         copy(m_store.radius, out.radius);
         copy(m_store.inv_mass, out.inv_mass);
+        out.prev_ax.clear();
+        out.prev_ay.clear();
+        if (m_form == Form::Extrapolated) {
+            copy(m_pax, out.prev_ax);
+            copy(m_pay, out.prev_ay);
+        }
     }
 
     void restore(const Checkpoint& c) override {
@@ -446,6 +515,9 @@ public:
             throw ConfigError("checkpoint was written in float" + std::to_string(c.precision_bits) + ", the scene runs float" +
                               std::to_string(sizeof(Real) * 8));
         if (c.dt != m_dt) throw ConfigError("checkpoint dt " + num(c.dt, 17) + " differs from the scene's " + num(m_dt, 17));
+        if (m_form == Form::Extrapolated && (c.prev_ax.size() != n || c.prev_ay.size() != n))
+            throw ConfigError("numerics.dashpot_velocity = \"extrapolated\" needs the previous step's accelerations, which "
+                              "trajectory files do not store: this run cannot resume from a file");
         std::vector<bool> seen(n, false);
         for (std::size_t i = 0; i < n; ++i) {
             if (c.id[i] < 0 || static_cast<std::size_t>(c.id[i]) >= n || seen[c.id[i]])
@@ -463,8 +535,21 @@ public:
             }
             m_store.radius[i] = static_cast<Real>(c.radius[i]);
             m_store.inv_mass[i] = static_cast<Real>(c.inv_mass[i]);
+            if (m_form == Form::Extrapolated) {
+                m_pax[i] = static_cast<Real>(c.prev_ax[i]);
+                m_pay[i] = static_cast<Real>(c.prev_ay[i]);
+            }
         }
+        refreshDashpotScratch();
         m_step = c.step;
+        // A checkpoint taken after a setDt() carries a time that is not step·dt.
+        if (c.time == static_cast<double>(c.step) * c.dt) {
+            m_time0 = 0.0;
+            m_step0 = 0;
+        } else {
+            m_time0 = c.time;
+            m_step0 = c.step;
+        }
         // The grid is derived state: rebuilt from the restored order, exactly as it was.
         if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, m_executor);
     }
@@ -474,10 +559,111 @@ private:
     double gravityY() const { return m_scene.gravity.enabled ? m_scene.gravity.acceleration[1] : 0.0; }
     double accelX(std::size_t i) const { return (m_has_accel ? double(m_store.ax[i]) : 0.0) + gravityX(); }
     double accelY(std::size_t i) const { return (m_has_accel ? double(m_store.ay[i]) : 0.0) + gravityY(); }
-    static double velocity(Real d, double a, double inv_dt, double half_dt) { return double(d) * inv_dt + a * half_dt; }
+    /// The step-centred velocity v_n reported to observers, from whatever the state form keeps.
+    double stepVelocity(Real x, Real s, double a) const {
+        switch (m_form) {
+        case Form::Displacement:
+        case Form::Extrapolated: return double(s) / m_dt + 0.5 * a * m_dt;
+        case Form::Absolute: return (double(x) - double(s)) / m_dt + 0.5 * a * m_dt; // s = x_prev
+        case Form::SymplecticEuler: return double(s) + 0.5 * a * m_dt;              // s = v_{n-1/2}
+        case Form::VelocityVerlet: return double(s);                                // s = v_n
+        }
+        return 0.0;
+    }
+    double stepVelocityX(std::size_t i) const { return stepVelocity(m_store.x[i], m_store.dx[i], accelX(i)); }
+    double stepVelocityY(std::size_t i) const { return stepVelocity(m_store.y[i], m_store.dy[i], accelY(i)); }
+
+    /// Sets slot i's state so that the next force evaluation's dashpot sees velocity v.
+    void setVelocityState(std::size_t i, Real vx, Real vy) {
+        const Real dt = static_cast<Real>(m_dt);
+        switch (m_form) {
+        case Form::Displacement:
+        case Form::Extrapolated:
+            m_store.dx[i] = vx * dt;
+            m_store.dy[i] = vy * dt;
+            break;
+        case Form::Absolute:
+            m_store.dx[i] = m_store.x[i] - vx * dt;
+            m_store.dy[i] = m_store.y[i] - vy * dt;
+            break;
+        case Form::SymplecticEuler:
+        case Form::VelocityVerlet:
+            m_store.dx[i] = vx;
+            m_store.dy[i] = vy;
+            break;
+        }
+        if (m_form == Form::Extrapolated) {
+            m_pax[i] = m_pay[i] = Real(0);
+        }
+        refreshDashpotScratch(i);
+    }
+
+    /// The scratch velocity of the absolute and extrapolated forms, from the state.
+    void refreshDashpotScratch(std::size_t i) {
+        if (m_form == Form::Absolute) {
+            m_vx[i] = m_store.x[i] - m_store.dx[i];
+            m_vy[i] = m_store.y[i] - m_store.dy[i];
+        } else if (m_form == Form::Extrapolated) {
+            const Real half_dt2 = static_cast<Real>(0.5 * m_dt * m_dt);
+            m_vx[i] = m_store.dx[i] + half_dt2 * m_pax[i];
+            m_vy[i] = m_store.dy[i] + half_dt2 * m_pay[i];
+        }
+    }
+    void refreshDashpotScratch() {
+        for (std::size_t i = 0; i < m_store.size(); ++i) refreshDashpotScratch(i);
+    }
+
+    /// Start-up (H12): the first step lands on x0 + v0·dt + ½·a0·dt² in every form.
+    void startUp() {
+        const std::size_t n = m_store.size();
+        const double half_dt2 = 0.5 * m_dt * m_dt, half_dt = 0.5 * m_dt;
+        for (std::size_t i = 0; i < n; ++i) {
+            const Real ax = static_cast<Real>(accelX(i)), ay = static_cast<Real>(accelY(i));
+            switch (m_form) {
+            case Form::Displacement:
+            case Form::Extrapolated: // d_0 = v0·dt − ½·a_0·dt²
+                m_store.dx[i] -= ax * static_cast<Real>(half_dt2);
+                m_store.dy[i] -= ay * static_cast<Real>(half_dt2);
+                break;
+            case Form::Absolute: // x_prev = x0 − v0·dt + ½·a0·dt²
+                m_store.dx[i] += ax * static_cast<Real>(half_dt2);
+                m_store.dy[i] += ay * static_cast<Real>(half_dt2);
+                break;
+            case Form::SymplecticEuler: // v_{-1/2} = v0 − ½·a0·dt
+                m_store.dx[i] -= ax * static_cast<Real>(half_dt);
+                m_store.dy[i] -= ay * static_cast<Real>(half_dt);
+                break;
+            case Form::VelocityVerlet: break; // keeps v0
+            }
+        }
+    }
+
+    /// Where the dashpots read their velocity: an array in displacement units (scale 1/dt) or in
+    /// velocity units (scale 1).
+    struct DashpotSource {
+        Real* x;
+        Real* y;
+        Real scale;
+    };
+    DashpotSource dashpotSource() {
+        switch (m_form) {
+        case Form::Displacement: return {m_store.dx.data(), m_store.dy.data(), static_cast<Real>(1.0 / m_dt)};
+        case Form::Absolute:
+        case Form::Extrapolated: return {m_vx.data(), m_vy.data(), static_cast<Real>(1.0 / m_dt)};
+        case Form::SymplecticEuler:
+        case Form::VelocityVerlet: return {m_store.dx.data(), m_store.dy.data(), Real(1)};
+        }
+        return {m_store.dx.data(), m_store.dy.data(), static_cast<Real>(1.0 / m_dt)};
+    }
 
     void buildPipeline() {
         const Scene& s = m_scene;
+        const NumericsSettings& m = s.numerics;
+        if (m.integrator == Integrator::VelocityVerlet) m_form = Form::VelocityVerlet;
+        else if (m.integrator == Integrator::SymplecticEuler) m_form = Form::SymplecticEuler;
+        else if (m.state == StateForm::Absolute) m_form = Form::Absolute;
+        else if (m.dashpot_velocity == DashpotVelocity::Extrapolated) m_form = Form::Extrapolated;
+        else m_form = Form::Displacement;
         m_has_grid = s.contacts.enabled;
         m_has_accel = s.contacts.enabled || s.walls.enabled || s.drag.enabled || s.attractor.enabled;
         m_pipeline.push_back(Stage::Integrate);
@@ -494,7 +680,10 @@ private:
         const Scene& s = m_scene;
         switch (stage) {
         case Stage::Integrate: {
-            std::string line = "integrate   position Verlet, displacement form, " +
+            static const char* forms[] = {"position Verlet, displacement form", "position Verlet, absolute form (x, x_prev)",
+                                          "position Verlet, displacement form, extrapolated dashpot velocity",
+                                          "symplectic Euler (x, v)", "velocity Verlet (x, v)"};
+            std::string line = "integrate   " + std::string(forms[static_cast<int>(m_form)]) + ", " +
                                std::string(sizeof(Real) == 4 ? "float32" : "float64");
             if (s.gravity.enabled)
                 line += "; gravity [" + num(s.gravity.acceleration[0]) + ", " + num(s.gravity.acceleration[1]) + "]";
@@ -507,7 +696,9 @@ private:
                    std::to_string(m_options.reorder_every) + " steps";
         case Stage::Contacts:
             return "contacts    spring-dashpot k = " + num(s.contacts.stiffness) + ", c = " + num(s.contacts.damping) +
-                   (s.contacts.clamp ? ", clamped" : "") + "; " + std::to_string(m_grid.stripeCount()) +
+                   (s.contacts.clamp ? ", clamped" : "") +
+                   (s.numerics.sqrt != SqrtMode::Exact ? std::string(", ") + toString(s.numerics.sqrt) : "") +
+                   (s.numerics.response == CollisionResponse::Impulse ? ", impulse response" : "") + "; " + std::to_string(m_grid.stripeCount()) +
                    " stripes of " + std::to_string(m_grid.stripeWidth()) + " columns along " +
                    (m_grid.uIsX() ? "x" : "y") + ", two colours";
         case Stage::Walls: {
@@ -537,6 +728,22 @@ private:
         m_times.integrate += seconds(t0, t1);
         ++m_step;
         computeForces(m_options.reorder_every > 0 && m_step % m_options.reorder_every == 0);
+        if (m_form == Form::VelocityVerlet) secondKick();
+        checkOverlap();
+    }
+
+    /// Velocity Verlet's second half kick, v_{n+1} = v_{n+1/2} + ½·a_{n+1}·dt (timed as integrate).
+    void secondKick() {
+        const auto t0 = Clock::now();
+        if (m_profiler) m_profiler->enter(Stage::Integrate);
+        const Real half_dt = static_cast<Real>(0.5 * m_dt);
+        const Real gx = static_cast<Real>(gravityX()), gy = static_cast<Real>(gravityY());
+        auto& p = m_store;
+        perParticle([&](std::size_t i) {
+            p.dx[i] += ((m_has_accel ? p.ax[i] : Real(0)) + gx) * half_dt;
+            p.dy[i] += ((m_has_accel ? p.ay[i] : Real(0)) + gy) * half_dt;
+        });
+        m_times.integrate += seconds(t0, Clock::now());
     }
 
     void integrate() {
@@ -558,10 +765,97 @@ private:
         using T = std::true_type;
         using F = std::false_type;
         const bool threshold = m_scene.velocity_threshold.enabled;
-        if (m_has_accel) threshold ? run(T{}, T{}) : run(T{}, F{});
-        else threshold ? run(F{}, T{}) : run(F{}, F{});
+        if (m_form != Form::Displacement) {
+            integrateVariant(dt2, gx, gy, min_step, bounds);
+        } else if (m_has_accel) {
+            threshold ? run(T{}, T{}) : run(T{}, F{});
+        } else {
+            threshold ? run(F{}, T{}) : run(F{}, F{});
+        }
         for (int chunk = 0; chunk < chunks; ++chunk)
             if (!m_chunk_ok[chunk]) reportEscape(chunk);
+    }
+
+    /// The other state forms of NumericsSettings (scalar loops: they exist to be measured
+    /// against the default, not to be fast).
+    void integrateVariant(Real dt2, Real gx, Real gy, Real min_step, IntegrateBounds bounds) {
+        const std::size_t n = m_store.size();
+        auto& p = m_store;
+        const Real dt = static_cast<Real>(m_dt), half_dt = static_cast<Real>(0.5 * m_dt);
+        const Real half_dt2 = static_cast<Real>(0.5 * m_dt * m_dt);
+        const Real w = static_cast<Real>(bounds.width), h = static_cast<Real>(bounds.height);
+        const bool threshold = m_scene.velocity_threshold.enabled;
+        const Real min_step2 = min_step * min_step;
+        auto body = [&](auto form_tag) {
+            constexpr Form form = decltype(form_tag)::value;
+            phaseExecutor().parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
+                const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+                bool ok = true;
+                for (std::size_t i = begin; i < end; ++i) {
+                    const Real ax = (m_has_accel ? p.ax[i] : Real(0)) + gx;
+                    const Real ay = (m_has_accel ? p.ay[i] : Real(0)) + gy;
+                    if (m_has_accel) p.ax[i] = p.ay[i] = Real(0);
+                    Real sx, sy; // this step's displacement
+                    if constexpr (form == Form::Absolute) {
+                        // The seed's form: x_new = x + (x − x_prev) + a·dt², all absolute.
+                        const Real nx = p.x[i] + (p.x[i] - p.dx[i]) + ax * dt2;
+                        const Real ny = p.y[i] + (p.y[i] - p.dy[i]) + ay * dt2;
+                        sx = nx - p.x[i];
+                        sy = ny - p.y[i];
+                        if (threshold && sx * sx + sy * sy < min_step2) {
+                            p.dx[i] = p.x[i];
+                            p.dy[i] = p.y[i];
+                        } else {
+                            p.dx[i] = p.x[i];
+                            p.dy[i] = p.y[i];
+                            p.x[i] = nx;
+                            p.y[i] = ny;
+                        }
+                        m_vx[i] = p.x[i] - p.dx[i];
+                        m_vy[i] = p.y[i] - p.dy[i];
+                    } else {
+                        if constexpr (form == Form::Extrapolated) {
+                            p.dx[i] += ax * dt2;
+                            p.dy[i] += ay * dt2;
+                            sx = p.dx[i];
+                            sy = p.dy[i];
+                        } else if constexpr (form == Form::SymplecticEuler) {
+                            p.dx[i] += ax * dt;
+                            p.dy[i] += ay * dt;
+                            sx = p.dx[i] * dt;
+                            sy = p.dy[i] * dt;
+                        } else { // velocity Verlet: first half kick, then drift
+                            p.dx[i] += ax * half_dt;
+                            p.dy[i] += ay * half_dt;
+                            sx = p.dx[i] * dt;
+                            sy = p.dy[i] * dt;
+                        }
+                        if (threshold && sx * sx + sy * sy < min_step2) {
+                            p.dx[i] = p.dy[i] = Real(0);
+                        } else {
+                            p.x[i] += sx;
+                            p.y[i] += sy;
+                        }
+                        if constexpr (form == Form::Extrapolated) {
+                            // What the dashpot sees: d/dt + ½·a_prev·dt, in displacement units.
+                            m_pax[i] = ax;
+                            m_pay[i] = ay;
+                            m_vx[i] = p.dx[i] + half_dt2 * ax;
+                            m_vy[i] = p.dy[i] + half_dt2 * ay;
+                        }
+                    }
+                    ok &= p.x[i] >= Real(0) && p.x[i] <= w && p.y[i] >= Real(0) && p.y[i] <= h;
+                }
+                m_chunk_ok[chunk] = ok;
+            });
+        };
+        switch (m_form) {
+        case Form::Absolute: body(std::integral_constant<Form, Form::Absolute>{}); break;
+        case Form::Extrapolated: body(std::integral_constant<Form, Form::Extrapolated>{}); break;
+        case Form::SymplecticEuler: body(std::integral_constant<Form, Form::SymplecticEuler>{}); break;
+        case Form::VelocityVerlet: body(std::integral_constant<Form, Form::VelocityVerlet>{}); break;
+        case Form::Displacement: break;
+        }
     }
 
     [[noreturn]] void reportEscape(int chunk) const {
@@ -596,7 +890,7 @@ private:
                             dt_text + ")";
             }
             throw SimulationError("particle " + std::to_string(id) + " " + what + " at step " + std::to_string(step) +
-                                      " (t = " + num(step * dt) + " s); " + cause,
+                                      " (t = " + num(time() + dt) + " s); " + cause,
                                   id, step);
         }
         throw SimulationError("a chunk failed its bounds check without a bad particle", -1, m_step + 1);
@@ -648,8 +942,9 @@ private:
             });
             array.swap(alt);
         };
-        for (auto* array : {&m_store.x, &m_store.y, &m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass})
-            gather(*array, m_alt_real);
+        for (auto* array : {&m_store.x, &m_store.y, &m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass, &m_vx,
+                            &m_vy, &m_pax, &m_pay})
+            if (array->size() == n) gather(*array, m_alt_real);
         gather(m_store.id, m_alt_index);
         phaseExecutor().parallelFor(chunks, [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
@@ -659,32 +954,115 @@ private:
     }
 
     void contacts() {
+        const bool impulse = m_scene.numerics.response == CollisionResponse::Impulse;
+        switch (m_scene.numerics.sqrt) {
+        case SqrtMode::Exact: return impulse ? contactsWith<SqrtMode::Exact, true>() : contactsWith<SqrtMode::Exact, false>();
+        case SqrtMode::Rsqrt: return impulse ? contactsWith<SqrtMode::Rsqrt, true>() : contactsWith<SqrtMode::Rsqrt, false>();
+        case SqrtMode::RsqrtCancellationFree:
+            return impulse ? contactsWith<SqrtMode::RsqrtCancellationFree, true>()
+                           : contactsWith<SqrtMode::RsqrtCancellationFree, false>();
+        case SqrtMode::RsqrtNewton:
+            return impulse ? contactsWith<SqrtMode::RsqrtNewton, true>() : contactsWith<SqrtMode::RsqrtNewton, false>();
+        }
+    }
+
+    /// The pair loop. Force: accumulate accelerations. Impulse (the seed's response): apply each
+    /// pair's velocity change at once, so the pairs after it see the new velocity (Gauss–Seidel,
+    /// still deterministic: each stripe walks its pairs in one order, and the colours keep tasks apart).
+    /// Each stripe also records its deepest overlap (H5) for checkOverlap().
+    template <SqrtMode Mode, bool Impulse>
+    void contactsWith() {
         auto& p = m_store;
         Real* ax = p.ax.data();
         Real* ay = p.ay.data();
         const Real* x = p.x.data();
         const Real* y = p.y.data();
-        const Real* dx = p.dx.data();
-        const Real* dy = p.dy.data();
+        const DashpotSource v = dashpotSource();
+        Real* vx = v.x;
+        Real* vy = v.y;
+        const Real scale = v.scale;
+        // A velocity change Δv = a·dt in the source's units: a·dt/scale.
+        const Real kick = static_cast<Real>(m_dt) / scale;
         const Real* radius = p.radius.data();
         const Real* inv_mass = p.inv_mass.data();
         const std::uint32_t* ids = p.id.data();
         const SpringDamper<Real> law{static_cast<Real>(m_scene.contacts.stiffness),
                                      static_cast<Real>(m_scene.contacts.damping), m_scene.contacts.clamp};
-        const Real inv_dt = static_cast<Real>(1.0 / m_dt);
+        PairOverlap* deepest = m_stripe_overlap.data();
         runStriped(phaseExecutor(), m_grid.stripeCount(), [&](int s) {
+            PairOverlap best;
             forEachTouchingPairInStripe(m_grid, s, x, y, radius,
                                         [&](std::uint32_t i, std::uint32_t j, Real rx, Real ry, Real d2, Real S) {
-                                            const auto g = contactGeometry(rx, ry, d2, S, ids[i], ids[j]);
-                                            const Real v_normal = ((dx[j] - dx[i]) * g.nx + (dy[j] - dy[i]) * g.ny) * inv_dt;
+                                            const auto g = contactGeometry<Mode>(rx, ry, d2, S, ids[i], ids[j]);
+                                            const Real v_normal = ((vx[j] - vx[i]) * g.nx + (vy[j] - vy[i]) * g.ny) * scale;
                                             const Real f = law.force(g.delta, v_normal);
                                             const Real fx = f * g.nx, fy = f * g.ny;
-                                            ax[i] -= fx * inv_mass[i];
-                                            ay[i] -= fy * inv_mass[i];
-                                            ax[j] += fx * inv_mass[j];
-                                            ay[j] += fy * inv_mass[j];
+                                            if constexpr (Impulse) {
+                                                vx[i] -= fx * inv_mass[i] * kick;
+                                                vy[i] -= fy * inv_mass[i] * kick;
+                                                vx[j] += fx * inv_mass[j] * kick;
+                                                vy[j] += fy * inv_mass[j] * kick;
+                                            } else {
+                                                ax[i] -= fx * inv_mass[i];
+                                                ay[i] -= fy * inv_mass[i];
+                                                ax[j] += fx * inv_mass[j];
+                                                ay[j] += fy * inv_mass[j];
+                                            }
+                                            if (g.delta > best.delta) [[unlikely]]
+                                                best = {static_cast<double>(g.delta), i, j};
                                         });
+            deepest[s] = best;
         });
+        if constexpr (Impulse) {
+            // The absolute form keeps x_prev: the changed x − x_prev goes back into it.
+            if (m_form == Form::Absolute)
+                perParticle([&](std::size_t i) {
+                    p.dx[i] = p.x[i] - m_vx[i];
+                    p.dy[i] = p.y[i] - m_vy[i];
+                });
+        }
+    }
+
+    /// Deepest overlap of this step over contacts and walls; warns past contacts.overlap_warning ×
+    /// R_min (H5), once and then at every doubling, so a run is never silent about it.
+    void checkOverlap() {
+        if (m_relaxing) return;
+        PairOverlap deepest;
+        bool wall = false;
+        if (m_has_grid)
+            for (const auto& o : m_stripe_overlap)
+                if (o.delta > deepest.delta) deepest = o;
+        if (m_scene.walls.enabled)
+            for (const auto& o : m_wall_overlap)
+                if (o.delta > deepest.delta) {
+                    deepest = o;
+                    wall = true;
+                }
+        if (m_has_grid) std::fill(m_stripe_overlap.begin(), m_stripe_overlap.end(), PairOverlap{});
+        if (m_scene.walls.enabled) std::fill(m_wall_overlap.begin(), m_wall_overlap.end(), PairOverlap{});
+        if (deepest.delta > m_overlap_seen) {
+            m_overlap_seen = deepest.delta;
+            m_overlap_seen_step = m_step;
+        }
+        if (!(m_overlap_threshold > 0) || deepest.delta <= m_overlap_threshold) return;
+        ++m_overlap_steps_over;
+        if (deepest.delta <= 2.0 * m_overlap_warned) return;
+        m_overlap_warned = deepest.delta;
+        const double r_min = m_time_step.radius_min;
+        std::string who = wall ? "particle " + std::to_string(m_store.id[deepest.i]) + " and a wall"
+                               : "particles " + std::to_string(m_store.id[deepest.i]) + " and " +
+                                     std::to_string(m_store.id[deepest.j]);
+        std::string msg = (m_step == 0 ? "at spawn, " : "at step " + std::to_string(m_step) + " (t = " + num(time()) + " s), ") +
+                          who + " overlap by " + num(deepest.delta, 4) + " = " + num(100.0 * deepest.delta / r_min, 3) +
+                          " % of the smallest radius (warning above " + num(100.0 * m_scene.contacts.overlap_warning, 3) +
+                          " %)";
+        if (m_step == 0)
+            msg += ": add [relax] to remove deep overlaps before the run";
+        else
+            msg += ": impacts faster than the design speed " + num(m_time_step.design_speed, 4) +
+                   " m/s (1 % overlap) or a load too heavy for the stiffness; raise the stiffness (k >= m_eff*(v/(0.01*R))^2) "
+                   "or lower the speeds";
+        m_runtime_warnings.push_back(msg);
     }
 
     template <class Body>
@@ -700,29 +1078,44 @@ private:
         auto& p = m_store;
         const SpringDamper<Real> law{static_cast<Real>(m_scene.walls.stiffness), static_cast<Real>(m_scene.walls.damping),
                                      m_scene.walls.clamp};
-        const Real inv_dt = static_cast<Real>(1.0 / m_dt);
+        const DashpotSource source = dashpotSource();
         const Real W = static_cast<Real>(m_scene.world_size[0]), H = static_cast<Real>(m_scene.world_size[1]);
         const auto sides = m_scene.walls.sides;
-        auto wall = [&](std::size_t i) {
+        PairOverlap* deepest = m_wall_overlap.data();
+        auto wall = [&](std::size_t i, PairOverlap& best) {
             const Real r = p.radius[i], im = p.inv_mass[i];
-            const Real vx = p.dx[i] * inv_dt, vy = p.dy[i] * inv_dt;
+            const Real vx = source.x[i] * source.scale, vy = source.y[i] * source.scale;
             // v_n is the disk's velocity along the wall's inward normal.
-            if (sides[0] && p.x[i] < r) p.ax[i] += law.force(r - p.x[i], vx) * im;
-            if (sides[1] && W - p.x[i] < r) p.ax[i] -= law.force(r - (W - p.x[i]), -vx) * im;
-            if (sides[2] && p.y[i] < r) p.ay[i] += law.force(r - p.y[i], vy) * im;
-            if (sides[3] && H - p.y[i] < r) p.ay[i] -= law.force(r - (H - p.y[i]), -vy) * im;
+            const Real gaps[4] = {p.x[i], W - p.x[i], p.y[i], H - p.y[i]};
+            if (sides[0] && gaps[0] < r) p.ax[i] += law.force(r - gaps[0], vx) * im;
+            if (sides[1] && gaps[1] < r) p.ax[i] -= law.force(r - gaps[1], -vx) * im;
+            if (sides[2] && gaps[2] < r) p.ay[i] += law.force(r - gaps[2], vy) * im;
+            if (sides[3] && gaps[3] < r) p.ay[i] -= law.force(r - gaps[3], -vy) * im;
+            for (int k = 0; k < 4; ++k)
+                if (sides[k] && r - gaps[k] > best.delta) [[unlikely]]
+                    best = {static_cast<double>(r - gaps[k]), static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i)};
         };
-        if (!m_has_grid) return perParticle(wall);
+        if (!m_has_grid) {
+            const std::size_t n = m_store.size();
+            phaseExecutor().parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
+                const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+                PairOverlap best;
+                for (std::size_t i = begin; i < end; ++i) wall(i, best);
+                deepest[chunk] = best;
+            });
+            return;
+        }
         // With a grid, only disks in the outer ring of cells can touch a wall (cell >= 2·r_max):
         // visit those cells, stripe by stripe. Each disk is written by one task only.
         const int nu = m_grid.nu(), nv = m_grid.nv();
         const std::uint32_t* start = m_grid.cellStart();
         const std::uint32_t* items = m_grid.items();
         phaseExecutor().parallelFor(m_grid.stripeCount(), [&](int s) {
+            PairOverlap best;
             for (int cu = m_grid.stripeColumnBegin(s); cu < m_grid.stripeColumnBegin(s + 1); ++cu) {
                 const std::size_t column = static_cast<std::size_t>(cu) * nv;
                 auto visitCells = [&](std::size_t c0, std::size_t c1) {
-                    for (std::uint32_t k = start[c0]; k < start[c1]; ++k) wall(items[k]);
+                    for (std::uint32_t k = start[c0]; k < start[c1]; ++k) wall(items[k], best);
                 };
                 if (cu == 0 || cu == nu - 1 || nv <= 2) {
                     visitCells(column, column + nv);
@@ -731,16 +1124,103 @@ private:
                     visitCells(column + nv - 1, column + nv);
                 }
             }
+            deepest[s] = best;
         });
     }
 
     void drag() {
         auto& p = m_store;
         const Real rate = static_cast<Real>(m_scene.drag.coefficient / m_dt);
+        if (m_form == Form::Displacement)
+            return perParticle([&](std::size_t i) {
+                p.ax[i] -= rate * p.dx[i];
+                p.ay[i] -= rate * p.dy[i];
+            });
+        const DashpotSource v = dashpotSource();
+        const Real c = static_cast<Real>(m_scene.drag.coefficient);
         perParticle([&](std::size_t i) {
-            p.ax[i] -= rate * p.dx[i];
-            p.ay[i] -= rate * p.dy[i];
+            p.ax[i] -= c * v.x[i] * v.scale;
+            p.ay[i] -= c * v.y[i] * v.scale;
         });
+    }
+
+    /// [relax] (H2): overdamped steps on the contact and wall springs alone, x += s with
+    /// s = F/(2·(6k + k_wall)) (half the gradient-descent limit: the Hessian's largest eigenvalue is
+    /// at most 2·Σk of a disk's contacts, six in a dense packing), capped at max_speed·dt; no
+    /// velocities, gravity, drag or attractor. Runs before the start-up, so step 0 begins from the
+    /// relaxed positions with the spawned velocities.
+    void relax() {
+        const RelaxSettings& r = m_scene.relax;
+        const std::size_t n = m_store.size();
+        const double r_min = m_time_step.radius_min;
+        m_relax.ran = true;
+        m_relax.target_overlap = r.max_overlap * r_min;
+        m_relax.speed_cap = r.max_speed > 0 ? r.max_speed : 0.1 * r_min / m_dt;
+        if (!m_has_accel || n == 0) {
+            m_relax.converged = true;
+            return;
+        }
+        const double k_sum = 6.0 * (m_scene.contacts.enabled ? m_scene.contacts.stiffness : 0.0) +
+                             (m_scene.walls.enabled ? m_scene.walls.stiffness : 0.0);
+        const Real step_per_force = static_cast<Real>(1.0 / (2.0 * k_sum));
+        const Real cap = static_cast<Real>(m_relax.speed_cap * m_dt);
+        const Real cap2 = cap * cap;
+        const double W = m_scene.world_size[0], H = m_scene.world_size[1];
+        m_relaxing = true;
+        for (std::size_t i = 0; i < n; ++i) setVelocityState(i, Real(0), Real(0));
+        auto forces = [&](bool reorder) -> double {
+            for (Stage stage : m_pipeline) {
+                if (stage == Stage::Grid) {
+                    m_grid.build(m_store.x.data(), m_store.y.data(), n, phaseExecutor());
+                    if (reorder) reorderByCell();
+                } else if (stage == Stage::Contacts) {
+                    contacts();
+                } else if (stage == Stage::Walls) {
+                    walls();
+                }
+            }
+            double deepest = 0.0;
+            for (auto* v : {&m_stripe_overlap, &m_wall_overlap})
+                for (auto& o : *v) {
+                    deepest = std::max(deepest, o.delta);
+                    o = {};
+                }
+            return deepest;
+        };
+        double deepest = forces(true);
+        m_relax.initial_max_overlap = deepest;
+        std::int64_t k = 0;
+        for (; k < r.max_steps && deepest > m_relax.target_overlap; ++k) {
+            auto& p = m_store;
+            perParticle([&](std::size_t i) {
+                const Real m = Real(1) / p.inv_mass[i];
+                Real sx = p.ax[i] * m * step_per_force, sy = p.ay[i] * m * step_per_force;
+                const Real s2 = sx * sx + sy * sy;
+                if (s2 > cap2) {
+                    const Real f = cap / std::sqrt(s2);
+                    sx *= f;
+                    sy *= f;
+                }
+                p.x[i] += sx;
+                p.y[i] += sy;
+                p.ax[i] = p.ay[i] = Real(0);
+            });
+            for (std::size_t i = 0; i < n; ++i) {
+                const double x = m_store.x[i], y = m_store.y[i];
+                if (!(x >= 0 && x <= W && y >= 0 && y <= H))
+                    throw SimulationError("particle " + std::to_string(m_store.id[i]) + " left the world [0, " + num(W) +
+                                              "] x [0, " + num(H) + "] at (" + num(x) + ", " + num(y) +
+                                              ") during relaxation (relaxation step " + std::to_string(k + 1) +
+                                              "); likely cause: no wall on that side to hold the packing",
+                                          m_store.id[i], 0);
+            }
+            deepest = forces((k + 1) % 16 == 0);
+        }
+        for (std::size_t i = 0; i < n && m_has_accel; ++i) m_store.ax[i] = m_store.ay[i] = Real(0);
+        m_relaxing = false;
+        m_relax.steps = k;
+        m_relax.final_max_overlap = deepest;
+        m_relax.converged = deepest <= m_relax.target_overlap;
     }
 
     std::array<double, 2> attractorPosition(double t) const {
@@ -773,6 +1253,14 @@ private:
     /// The executor of the step's phases: the profiler when options.profile, else the executor.
     Executor& phaseExecutor() { return *m_phase_executor; }
 
+    /// What the state arrays (dx, dy) hold, from NumericsSettings.
+    enum class Form { Displacement, Absolute, Extrapolated, SymplecticEuler, VelocityVerlet };
+    /// A task's deepest overlap: slots i, j (j = i for a wall).
+    struct PairOverlap {
+        double delta = 0.0;
+        std::uint32_t i = 0, j = 0;
+    };
+
     Scene m_scene;
     Executor& m_executor;
     std::unique_ptr<TaskProfiler> m_profiler;
@@ -790,10 +1278,31 @@ private:
     std::vector<std::uint32_t> m_alt_index;
     std::vector<char> m_chunk_ok; // per-task condition records, checked after the phase
     PhaseTimes m_times;
+    Form m_form = Form::Displacement;
+    // dx, dy hold d = x − x_prev (displacement, extrapolated), x_prev (absolute) or v (the others).
+    // The absolute and extrapolated forms keep the dashpot's velocity apart, in displacement units.
+    std::vector<Real> m_vx, m_vy;
+    std::vector<Real> m_pax, m_pay;   // extrapolated: a_prev + g
+    double m_time0 = 0.0;             // time at the last setDt() (0 before any)
+    std::int64_t m_step0 = 0;
+    std::vector<PairOverlap> m_stripe_overlap, m_wall_overlap;
+    double m_overlap_threshold = 0.0; // contacts.overlap_warning × R_min
+    double m_overlap_seen = 0.0, m_overlap_warned = 0.0;
+    std::int64_t m_overlap_seen_step = 0, m_overlap_steps_over = 0;
+    std::vector<std::string> m_runtime_warnings;
+    bool m_relaxing = false;
+    RelaxReport m_relax;
 };
 
 } // namespace
 } // namespace detail
+
+std::string RelaxReport::summary() const {
+    if (!ran) return "relaxation: off";
+    return "relaxation: " + std::to_string(steps) + " steps, max overlap " + detail::num(initial_max_overlap, 4) + " -> " +
+           detail::num(final_max_overlap, 4) + " m (target " + detail::num(target_overlap, 4) + ", displacement cap " +
+           detail::num(speed_cap, 4) + " m/s x dt)" + (converged ? "" : "; NOT converged: raise relax.max_steps");
+}
 
 std::vector<double> ExecutionProfile::stripeSeconds() const {
     std::vector<double> out;

@@ -36,11 +36,12 @@ double contactTime(double stiffness, double damping, double mass_eff) {
 
 double criticalProduct(double zeta) { return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta); }
 
-TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_max, bool force,
+TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_min, double radius_max, bool force,
                              std::vector<std::string>* warnings) {
     TimeStepInfo info;
     info.mass_min = mass_min;
     info.radius_max = radius_max;
+    info.radius_min = radius_min;
     info.dt_auto = scene.time.dt_auto;
     const auto& contacts = scene.contacts;
     const auto& walls = scene.walls;
@@ -58,6 +59,14 @@ TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_
             info.governing = "wall";
         }
     }
+
+    // Design speed (H5): δ_max ≈ v/ω0, so the stiffest, lightest contact reaches 1 % of R_min at
+    // v = 0.01·R_min·ω0 (MercuryDPM's getMaximumVelocity is the same with 100 %).
+    double omega0 = 0.0;
+    if (contacts.enabled) omega0 = std::sqrt(contacts.stiffness / (0.5 * mass_min));
+    if (walls.enabled) omega0 = std::max(omega0, std::sqrt(walls.stiffness / mass_min));
+    info.design_speed = 0.01 * radius_min * omega0;
+    info.warning_speed = contacts.overlap_warning * radius_min * omega0;
 
     double dt_crit = inf;
     if (contacts.enabled || walls.enabled) {

@@ -25,7 +25,7 @@ double criticalProduct(double zeta);
 
 /// Fills dt, t_c, steps per contact, dt_crit and the ceiling. When the scene's dt is set and above
 /// the stable limit, throws ConfigError (unless force) and otherwise appends warnings.
-TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_max, bool force,
+TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_min, double radius_max, bool force,
                              std::vector<std::string>* warnings);
 
 } // namespace particles::detail

@@ -206,16 +206,18 @@ std::string describeType(const toml::node& node) {
 
 const std::vector<std::string_view> kTables = {
     "world", "time", "particles", "gravity", "contacts", "walls", "drag",
-    "attractor", "velocity_threshold", "output", "render"};
+    "attractor", "velocity_threshold", "numerics", "relax", "output", "render"};
 
 const std::vector<std::string_view> kWorldKeys = {"size"};
 const std::vector<std::string_view> kTimeKeys = {"dt", "steps", "precision"};
 const std::vector<std::string_view> kGravityKeys = {"acceleration"};
-const std::vector<std::string_view> kContactKeys = {"stiffness", "damping", "clamp"};
+const std::vector<std::string_view> kContactKeys = {"stiffness", "damping", "clamp", "overlap_warning"};
 const std::vector<std::string_view> kWallKeys = {"stiffness", "damping", "clamp", "sides"};
 const std::vector<std::string_view> kDragKeys = {"coefficient"};
 const std::vector<std::string_view> kAttractorKeys = {"path", "radius", "strength"};
 const std::vector<std::string_view> kThresholdKeys = {"min_speed"};
+const std::vector<std::string_view> kNumericsKeys = {"state", "dashpot_velocity", "sqrt", "response", "integrator"};
+const std::vector<std::string_view> kRelaxKeys = {"max_overlap", "max_speed", "max_steps"};
 const std::vector<std::string_view> kOutputKeys = {"trajectory", "every"};
 const std::vector<std::string_view> kRenderKeys = {"width",     "height",    "every",
                                                    "colormap",  "max_speed", "overlays"};
@@ -259,6 +261,8 @@ const std::vector<std::string_view>& keysOfTable(std::string_view table) {
     if (table == "drag") return kDragKeys;
     if (table == "attractor") return kAttractorKeys;
     if (table == "velocity_threshold") return kThresholdKeys;
+    if (table == "numerics") return kNumericsKeys;
+    if (table == "relax") return kRelaxKeys;
     if (table == "output") return kOutputKeys;
     if (table == "render") return kRenderKeys;
     return none;
@@ -266,6 +270,12 @@ const std::vector<std::string_view>& keysOfTable(std::string_view table) {
 
 const std::vector<std::string_view> kSpawnNames = {"lattice", "hex", "random", "list", "file"};
 const std::vector<std::string_view> kPrecisionNames = {"float32", "float64"};
+// In the order of the enums in scene.hpp.
+const std::vector<std::string_view> kStateNames = {"displacement", "absolute"};
+const std::vector<std::string_view> kDashpotNames = {"lagged", "extrapolated"};
+const std::vector<std::string_view> kSqrtNames = {"exact", "rsqrt", "rsqrt_cancellation_free", "rsqrt_newton"};
+const std::vector<std::string_view> kResponseNames = {"force", "impulse"};
+const std::vector<std::string_view> kIntegratorNames = {"position_verlet", "velocity_verlet", "symplectic_euler"};
 const std::vector<std::string_view> kSideNames = {"left", "right", "bottom", "top"};
 const std::vector<std::string_view> kColormapNames = {"heat", "viridis"};
 const std::vector<std::string_view> kOverlayNames = {"grid", "outlines", "contacts"};
@@ -339,6 +349,7 @@ private:
     void readParticles(const toml::table& root, Scene& scene) const;
     ParticleGroup readGroup(const TableRef& t, const Scene& scene) const;
     void readEffects(const toml::table& root, Scene& scene) const;
+    void readNumerics(const toml::table& root, Scene& scene) const;
     void readOutput(const toml::table& root, Scene& scene) const;
     void readRender(const toml::table& root, Scene& scene) const;
 
@@ -969,6 +980,8 @@ void Parser::readEffects(const toml::table& root, Scene& scene) const {
         if (const toml::node* n = t.get("stiffness")) c.stiffness = positive(*n, t.path("stiffness"));
         if (const toml::node* n = t.get("damping")) c.damping = nonNegative(*n, t.path("damping"));
         if (const toml::node* n = t.get("clamp")) c.clamp = boolean(*n, t.path("clamp"));
+        if (const toml::node* n = t.get("overlap_warning"))
+            c.overlap_warning = positive(*n, t.path("overlap_warning"));
     }
     if (const TableRef t = table(root, "walls"); t.table != nullptr) {
         checkKeys(t, kWallKeys);
@@ -1018,6 +1031,47 @@ void Parser::readEffects(const toml::table& root, Scene& scene) const {
         scene.velocity_threshold.enabled = true;
         scene.velocity_threshold.min_speed =
             nonNegative(require(t, "min_speed"), t.path("min_speed"));
+    }
+}
+
+void Parser::readNumerics(const toml::table& root, Scene& scene) const {
+    if (const TableRef t = table(root, "numerics"); t.table != nullptr) {
+        checkKeys(t, kNumericsKeys);
+        NumericsSettings& m = scene.numerics;
+        auto pick = [&](const char* key, const std::vector<std::string_view>& names, auto& out) {
+            const toml::node* n = t.get(key);
+            if (n == nullptr) return;
+            const std::string_view name = choice(*n, t.path(key), names);
+            out = static_cast<std::remove_reference_t<decltype(out)>>(
+                std::find(names.begin(), names.end(), name) - names.begin());
+        };
+        pick("state", kStateNames, m.state);
+        pick("dashpot_velocity", kDashpotNames, m.dashpot_velocity);
+        pick("sqrt", kSqrtNames, m.sqrt);
+        pick("response", kResponseNames, m.response);
+        pick("integrator", kIntegratorNames, m.integrator);
+        // The other integrators keep a velocity, not x_prev: neither the seed's absolute form nor
+        // an extrapolation from a_prev (which velocity Verlet's second kick already is) applies.
+        if (m.integrator != Integrator::PositionVerlet) {
+            if (m.state == StateForm::Absolute)
+                fail(t.get("state"), t.path("state"),
+                     "\"absolute\" needs integrator = \"position_verlet\" (the others keep a velocity, not x_prev)");
+            if (m.dashpot_velocity == DashpotVelocity::Extrapolated)
+                fail(t.get("dashpot_velocity"), t.path("dashpot_velocity"),
+                     "\"extrapolated\" needs integrator = \"position_verlet\"");
+        }
+        // An impulse changes the velocity the dashpots see; the extrapolated one is derived from
+        // d and a_prev, so the change would be lost.
+        if (m.response == CollisionResponse::Impulse && m.dashpot_velocity == DashpotVelocity::Extrapolated)
+            fail(t.get("response"), t.path("response"), "\"impulse\" needs dashpot_velocity = \"lagged\"");
+    }
+    if (const TableRef t = table(root, "relax"); t.table != nullptr) {
+        checkKeys(t, kRelaxKeys);
+        RelaxSettings& r = scene.relax;
+        r.enabled = true;
+        if (const toml::node* n = t.get("max_overlap")) r.max_overlap = positive(*n, t.path("max_overlap"));
+        if (const toml::node* n = t.get("max_speed")) r.max_speed = positive(*n, t.path("max_speed"));
+        if (const toml::node* n = t.get("max_steps")) r.max_steps = integer(*n, t.path("max_steps"), 1);
     }
 }
 
@@ -1089,6 +1143,7 @@ Scene Parser::parse(std::string_view text, const std::vector<std::string>& overr
     readTime(root, scene);
     readParticles(root, scene);
     readEffects(root, scene);
+    readNumerics(root, scene);
     readOutput(root, scene);
     readRender(root, scene);
     return scene;
@@ -1254,6 +1309,7 @@ std::string sceneToToml(const Scene& scene) {
         w.real("stiffness", scene.contacts.stiffness);
         w.real("damping", scene.contacts.damping);
         w.boolean("clamp", scene.contacts.clamp);
+        w.real("overlap_warning", scene.contacts.overlap_warning);
     }
     if (scene.walls.enabled) {
         w.header("walls");
@@ -1278,6 +1334,22 @@ std::string sceneToToml(const Scene& scene) {
     if (scene.velocity_threshold.enabled) {
         w.header("velocity_threshold");
         w.real("min_speed", scene.velocity_threshold.min_speed);
+    }
+
+    {
+        const NumericsSettings& m = scene.numerics;
+        w.header("numerics");
+        w.string("state", toString(m.state));
+        w.string("dashpot_velocity", toString(m.dashpot_velocity));
+        w.string("sqrt", toString(m.sqrt));
+        w.string("response", toString(m.response));
+        w.string("integrator", toString(m.integrator));
+    }
+    if (scene.relax.enabled) {
+        w.header("relax");
+        w.real("max_overlap", scene.relax.max_overlap);
+        if (scene.relax.max_speed > 0) w.real("max_speed", scene.relax.max_speed); // 0 = automatic
+        w.integer("max_steps", scene.relax.max_steps);
     }
 
     w.header("output");

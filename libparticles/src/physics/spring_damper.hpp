@@ -16,10 +16,24 @@
 // backend), oriented from the lower id to the higher, and δ = S; it separates like any contact.
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
+#include "particles/scene.hpp"
+
 namespace particles::detail {
+
+/// 1/√x from the bit trick (magic constant, Lomont's for float, its 64-bit analogue for double)
+/// and one Newton step: relative error ≤ 1.75e-3, always an underestimate (NUMERICS.md H13).
+inline float fastRsqrt(float x) {
+    const float y = std::bit_cast<float>(0x5f3759dfu - (std::bit_cast<std::uint32_t>(x) >> 1));
+    return y * (1.5f - 0.5f * x * y * y);
+}
+inline double fastRsqrt(double x) {
+    const double y = std::bit_cast<double>(0x5fe6eb50c7b537a9ull - (std::bit_cast<std::uint64_t>(x) >> 1));
+    return y * (1.5 - 0.5 * x * y * y);
+}
 
 template <class Real>
 struct ContactGeometry {
@@ -27,13 +41,24 @@ struct ContactGeometry {
     Real delta;  ///< overlap (unit: m), > 0
 };
 
-template <class Real>
+/// The geometry of a touching pair (d2 < S²). Mode picks how 1/d and δ are computed
+/// (NumericsSettings::sqrt); the coincident fallback is the same for every mode.
+template <SqrtMode Mode = SqrtMode::Exact, class Real>
 inline ContactGeometry<Real> contactGeometry(Real rx, Real ry, Real d2, Real S, std::uint32_t id_i,
                                              std::uint32_t id_j) {
     if (d2 > Real(1e-12) * S * S) [[likely]] {
-        const Real d = std::sqrt(d2);
-        const Real inv_d = Real(1) / d;
-        return {rx * inv_d, ry * inv_d, (S * S - d2) / (S + d)};
+        if constexpr (Mode == SqrtMode::Exact) {
+            const Real d = std::sqrt(d2);
+            const Real inv_d = Real(1) / d;
+            return {rx * inv_d, ry * inv_d, (S * S - d2) / (S + d)};
+        } else {
+            Real inv_d = fastRsqrt(d2);
+            if constexpr (Mode == SqrtMode::RsqrtNewton) inv_d *= Real(1.5) - Real(0.5) * d2 * inv_d * inv_d;
+            const Real d = d2 * inv_d;
+            // S − d turns the error η of d into 2R·η of δ; (S² − d²)/(S + d) keeps it near η/2 of δ.
+            const Real delta = Mode == SqrtMode::RsqrtCancellationFree ? (S * S - d2) / (S + d) : S - d;
+            return {rx * inv_d, ry * inv_d, delta};
+        }
     }
     const std::uint32_t lo = std::min(id_i, id_j), hi = std::max(id_i, id_j);
     // Golden-ratio sequences in the two ids: distinct directions for the pairs of a stack.

@@ -142,7 +142,13 @@ target_include_directories(hard_case_tests PRIVATE ${PROJECT_SOURCE_DIR}/libpart
 target_link_libraries(hard_case_tests PRIVATE particles::core particles::h5md GTest::gtest)
 target_compile_definitions(hard_case_tests PRIVATE
   PARTICLES_HARD_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/hard_cases/scenes"
-  PARTICLES_HARD_RESULTS="${CMAKE_CURRENT_BINARY_DIR}/hard_results"
-  PARTICLES_BINARY="$<TARGET_FILE:particles>")
-add_dependencies(hard_case_tests particles)
+  PARTICLES_HARD_RESULTS="${CMAKE_CURRENT_BINARY_DIR}/hard_results")
+# Sanitizer builds (scripts/test.sh) build the suite alone, not the whole `particles` app: the one
+# case that drives the binary (HardH10NaN.UnstableScene…) then skips.
+if(PARTICLES_SANITIZE)
+  target_compile_definitions(hard_case_tests PRIVATE PARTICLES_BINARY="")
+else()
+  target_compile_definitions(hard_case_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>")
+  add_dependencies(hard_case_tests particles)
+endif()
 gtest_discover_tests(hard_case_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")

@@ -386,6 +386,7 @@ TEST(HardH10NaN, UnstableSceneExitsThreeAndLeavesOnlyGoodFrames) {
     // particle, the step and the likely cause; the trajectory is valid and holds only the good
     // frames (every stored position finite and inside the world, checkpoint at the step before).
     namespace fs = std::filesystem;
+    if (std::string(PARTICLES_BINARY).empty()) GTEST_SKIP() << "sanitizer build: the particles binary is not built";
     std::string pattern = (fs::temp_directory_path() / "particles-hard-XXXXXX").string();
     ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
     const fs::path dir = pattern;

@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <optional>
 
@@ -223,6 +224,7 @@ public:
         const double v0 = m_speed, dt = dtFor(n_c);
         Measurement m;
         double worst_e = 0.0, worst_t = 0.0, worst_d = 0.0;
+        int never_ended = 0, no_contact = 0;
         auto record = [&](double e, double t_c, double overlap) {
             // NaN (the contact never ended) must win the max.
             auto worse = [](double a, double b) { return std::isnan(b) || b > a ? b : a; };
@@ -270,13 +272,26 @@ public:
                 }
                 g_prev = g;
             }
-            if (t_in < 0 || t_out < 0) {
+            if (t_in < 0) {
                 record(std::nan(""), std::nan(""), std::nan(""));
+                ++no_contact;
+                continue;
+            }
+            if (t_out < 0) {
+                // The disks never separated (H9: float32 absolute positions can swallow the
+                // rebound): e is what they move apart with now, the contact time unbounded.
+                record(std::max(0.0, -speed() / u_before), std::numeric_limits<double>::infinity(), overlap);
+                ++never_ended;
                 continue;
             }
             record(-u_after / u_before, t_out - t_in, overlap);
         }
         m.errors = {{"restitution", worst_e}, {"contact_time", worst_t}, {"max_overlap", worst_d}};
+        if (never_ended > 0)
+            m.note += "the contact did not end within " + std::to_string(3 * stepsFor(n_c) + 20) + " steps in " +
+                      std::to_string(never_ended) + " of " + std::to_string(m_phases) + " phases; ";
+        if (no_contact > 0)
+            m.note += "no contact began in " + std::to_string(no_contact) + " of " + std::to_string(m_phases) + " phases; ";
         return m;
     }
 

@@ -168,6 +168,7 @@ std::vector<Row> runStudy(const StudyOptions& options) {
                         Measurement m = scenario->measure(variant, n_c, *executor);
                         row.errors = m.errors;
                         row.steps = m.steps;
+                        row.message = m.note;
                         row.series = std::move(m.series);
                         if (variant.kind == VariantKind::Consistency) {
                             auto base = trajectories.find({variant.base, n_c});

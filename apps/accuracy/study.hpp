@@ -49,6 +49,7 @@ struct Measurement {
     std::int64_t steps = 0;                 ///< steps simulated in the measuring run(s)
     std::vector<std::array<double, 2>> series; ///< (time / t_c, value) for energy.png, or empty
     std::vector<double> trajectory;          ///< positions at every recorded step (consistency checks)
+    std::string note;                        ///< what went wrong without an error (a contact that never ended)
 };
 
 struct TimingPlan {

@@ -171,6 +171,50 @@ TEST(AccuracyStudy, UnknownScenesAndVariantsAreConfigErrors) {
     EXPECT_THROW(runStudy(o), ConfigError);
 }
 
+/// Whether the engine knows a variant's keys (the numerics table came after the study).
+bool available(const std::string& scene, const std::string& variant) {
+    try {
+        (void)parseScene(scenario(scene).sceneToml(), scene, scenario(scene).sets(findVariant(variant)));
+        return true;
+    } catch (const ConfigError&) {
+        return false;
+    }
+}
+
+TEST(AccuracyStudy, ExtrapolatedDashpotIsSecondOrder) {
+    if (!available("S1_pair", "float64_extrapolated")) GTEST_SKIP() << "numerics.dashpot_velocity not in this engine";
+    // NUMERICS.md §2.4: v + a_prev·dt/2 in the dashpot makes e second order (3.7e-4 at N_c = 100).
+    const double e50 = error("S1_pair", "float64_extrapolated", 50, "restitution");
+    const double e100 = error("S1_pair", "float64_extrapolated", 100, "restitution");
+    EXPECT_NEAR(e50 / e100, 4.0, 0.6);
+    EXPECT_LT(e100, 1e-3);
+}
+
+TEST(AccuracyStudy, OtherIntegratorsGiveTheSamePositions) {
+    // NUMERICS.md §2.4: velocity Verlet and symplectic Euler generate position Verlet's positions.
+    for (const char* v : {"velocity_verlet", "symplectic_euler"}) {
+        if (!available("S1_pair", v)) GTEST_SKIP() << "numerics.integrator not in this engine";
+        StudyOptions o;
+        o.quick = true;
+        o.scenes = {"S1_pair"};
+        o.variants = {v};
+        o.timing.repeats = 1;
+        o.timing.min_repeat_seconds = 0.0;
+        for (const Row& r : runStudy(o)) {
+            ASSERT_EQ(r.status, "ok") << v << " " << r.message;
+            EXPECT_LT(r.errors.at("position_vs_base"), 1e-12) << v << " N_c " << r.steps_per_contact;
+        }
+    }
+}
+
+TEST(AccuracyStudy, NaiveRsqrtBreaksTheColumnAndTheCancellationFreeOverlapMendsIt) {
+    if (!available("S4_column", "float32_rsqrt")) GTEST_SKIP() << "numerics.sqrt not in this engine";
+    // NUMERICS.md H13: δ = S − d with a biased 1/d gives a large force error at δ ≈ 1 % R;
+    // δ = (S² − d²)/(S + d) with the same 1/d keeps the floor force within 1e-4 of the weight.
+    EXPECT_GT(error("S4_column", "float32_rsqrt", 10, "floor_force"), 1e-2);
+    EXPECT_LT(error("S4_column", "float32_rsqrt_cf", 10, "floor_force"), 1e-4);
+}
+
 Row synthetic(const std::string& variant, int n_c, double restitution_error, double cost) {
     Row r;
     r.scene = "S1_pair";

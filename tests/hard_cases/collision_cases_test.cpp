@@ -208,7 +208,7 @@ TEST(HardH06MassRatio, LightDiskUnderAHeavyPileDoesNotHeatUp) {
     // code's own dt": every contact and wall is damped, so the total energy (kinetic + springs +
     // gravity) may only fall; an unresolved light contact would pump energy in. Measured: the
     // largest rise of E between samples 50 steps apart, relative to the energy dissipated.
-    const std::int64_t total = smallRun() ? 4000 : 10000;
+    const std::int64_t total = 10000;
     for (const BackendConfig& config : costlyBackendConfigs()) {
         TestWorld w = makeHardWorld(hardScene("h06_light_in_heavy_pile.toml"), config.backend, config.threads);
         Snapshot s;
@@ -228,7 +228,8 @@ TEST(HardH06MassRatio, LightDiskUnderAHeavyPileDoesNotHeatUp) {
             recordFigure("H6", "light disk under a 1000x heavier pile: max rise of total energy / energy dissipated",
                          worst_rise / dissipated, "<= 1e-6");
         }
-        EXPECT_LE(worst_rise, 1e-6 * dissipated) << configName(config);
+        // Plus the round-off of E itself (gravity makes |E| ~ 1e7 J here).
+        EXPECT_LE(worst_rise, 1e-6 * dissipated + 1e-13 * std::abs(e0)) << configName(config);
         EXPECT_GT(w->timeStepInfo().contact_time / w->dt(), 49.9) << "the dt rule must resolve the light disk";
     }
 }

@@ -8,3 +8,17 @@ cmake -S "$root" -B "$root/build/test" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTIN
 cmake --build "$root/build/test" -j "$(nproc)"
 cd "$root/build/test"
 ctest --output-on-failure -j "$(nproc)" "$@"
+
+# Sanitizers (issue 4): the hard-case suite under ASan+UBSan, and again under TSan, whose preset
+# runs the parallel cases on the std::thread backend (Debian's oneTBB/libgomp are not
+# instrumented). PARTICLES_HARD_SMALL=1 shortens the long runs; only hard_case_tests (and the
+# `particles` binary it drives) is built. PARTICLES_SKIP_SANITIZERS=1 skips this part.
+if [ "${PARTICLES_SKIP_SANITIZERS:-0}" != 1 ]; then
+  for preset in asan tsan; do
+    (cd "$root" && cmake --preset "$preset" >/dev/null)
+    cmake --build "$root/build/$preset" -j "$(nproc)" --target hard_case_tests
+    (cd "$root/build/$preset" && PARTICLES_HARD_SMALL=1 \
+      TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+      ctest --output-on-failure -j "$(nproc)" -R Hard)
+  done
+fi

@@ -99,7 +99,6 @@ std::vector<TargetResult> evaluateTargets(const std::vector<Row>& rows) {
         TargetResult r{t, nullptr, nullptr};
         for (const Row& row : rows) {
             if (row.scene != t.scene || row.status != "ok") continue;
-            if (row.variant == "float32" && row.steps_per_contact == 50) r.baseline = &row;
             // The clamp is another model with another reference, and consistency runs must merely
             // agree: neither competes for the same physics.
             const Variant& v = findVariant(row.variant);
@@ -108,6 +107,8 @@ std::vector<TargetResult> evaluateTargets(const std::vector<Row>& rows) {
             // Quiet comparisons: a NaN error or cost (never measured) is simply not a candidate.
             if (it == row.errors.end() || !std::islessequal(it->second, t.tolerance) || std::isnan(row.cost_median)) continue;
             if (!r.cheapest || row.cost_median < r.cheapest->cost_median) r.cheapest = &row;
+            // What the default needs: when the two costs overlap, the choice of variant is noise.
+            if (row.variant == "float32" && (!r.baseline || row.cost_median < r.baseline->cost_median)) r.baseline = &row;
         }
         out.push_back(r);
     }
@@ -116,27 +117,28 @@ std::vector<TargetResult> evaluateTargets(const std::vector<Row>& rows) {
 
 std::string targetTable(const std::vector<TargetResult>& results, bool markdown) {
     std::string out;
-    const char* head[] = {"target", "cheapest variant", "N_c", "error", "cost (s per simulated s)", "vs float32 N_c=50"};
+    const char* head[] = {"target", "cheapest variant", "N_c", "error", "cost (s per simulated s)", "float32 (default) needs"};
     if (markdown) {
         out += fmt::format("| {} | {} | {} | {} | {} | {} |\n|---|---|---|---|---|---|\n", head[0], head[1], head[2], head[3],
                            head[4], head[5]);
     } else {
-        out += fmt::format("{:<44} {:<22} {:>5} {:>10} {:>34} {:>18}\n", head[0], head[1], head[2], head[3], head[4], head[5]);
+        out += fmt::format("{:<44} {:<22} {:>5} {:>10} {:>34}   {}\n", head[0], head[1], head[2], head[3], head[4], head[5]);
     }
+    auto cost = [](const Row& c) { return fmt::format("{:.3g} ({:.3g}-{:.3g})", c.cost_median, c.cost_min, c.cost_max); };
     for (const TargetResult& r : results) {
-        std::string variant = "none reached", nc = "", err = "", cost = "", ratio = "";
+        std::string variant = "none reached", nc, err, price, fallback = r.cheapest ? "not reached" : "";
         if (r.cheapest) {
             const Row& c = *r.cheapest;
             variant = c.variant;
             nc = std::to_string(c.steps_per_contact);
             err = fmt::format("{:.2e}", c.errors.at(r.target.metric));
-            cost = fmt::format("{:.3g} ({:.3g}-{:.3g})", c.cost_median, c.cost_min, c.cost_max);
-            if (r.baseline) ratio = fmt::format("{:.2f}x", c.cost_median / r.baseline->cost_median);
+            price = cost(c);
         }
+        if (r.baseline) fallback = fmt::format("N_c {}, {}", r.baseline->steps_per_contact, cost(*r.baseline));
         if (markdown)
-            out += fmt::format("| {} | {} | {} | {} | {} | {} |\n", r.target.label, variant, nc, err, cost, ratio);
+            out += fmt::format("| {} | {} | {} | {} | {} | {} |\n", r.target.label, variant, nc, err, price, fallback);
         else
-            out += fmt::format("{:<44} {:<22} {:>5} {:>10} {:>34} {:>18}\n", r.target.label, variant, nc, err, cost, ratio);
+            out += fmt::format("{:<44} {:<22} {:>5} {:>10} {:>34}   {}\n", r.target.label, variant, nc, err, price, fallback);
     }
     return out;
 }

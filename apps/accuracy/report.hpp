@@ -35,7 +35,7 @@ const std::vector<Target>& targets();
 struct TargetResult {
     Target target;
     const Row* cheapest = nullptr;  ///< null: no variant reached it
-    const Row* baseline = nullptr;  ///< the default (float32 at N_c = 50) of that scene, if run
+    const Row* baseline = nullptr;  ///< the cheapest row of the engine's default (float32) that meets it
 };
 /// For each target, the cheapest (median cost) row of its scene with status ok whose error is
 /// within the tolerance, among Compare variants that do not clamp.

@@ -355,7 +355,7 @@ std::string manyBodyToml(const std::string& comment, std::array<double, 2> world
 class GasScenario : public Scenario {
 public:
     explicit GasScenario(bool quick) {
-        const int side = quick ? 8 : 20;
+        const int side = quick ? 8 : 32;
         m_duration_tc = quick ? 50 : 200;
         // Packing fraction 0.4 in a square box; one disk per cell of a square lattice, jittered.
         const double phi = 0.4;
@@ -462,7 +462,7 @@ public:
             m_world = {4.0 * kRadius, 2.0 * kRadius * (m_count + 5)};
             m_sides = "[\"bottom\"]";
         } else {
-            const int n = quick ? 5 : 15;
+            const int n = quick ? 5 : 20;
             m_count = n * n;
             m_duration_tc = quick ? 200 : 1000;
             const double rise = std::sqrt(3.0) * kRadius;
@@ -539,7 +539,7 @@ private:
 class CollapseScenario : public Scenario {
 public:
     explicit CollapseScenario(bool quick) : m_quick(quick) {
-        const int n = quick ? 8 : 20;
+        const int n = quick ? 8 : 30;
         const double pitch = 2.04 * kRadius, rise = std::sqrt(3.0) / 2.0 * pitch;
         Random rng{777};
         const double jiggle = 0.05 * std::sqrt(kGravity * kRadius); // breaks the lattice's symmetry

@@ -243,8 +243,9 @@ TEST(AccuracyReport, TargetPicksTheCheapestVariantThatMeetsIt) {
     ASSERT_NE(results[0].cheapest, nullptr);
     EXPECT_EQ(results[0].target.tolerance, 1e-2);
     EXPECT_EQ(results[0].cheapest->variant, "float64_extrapolated");
-    ASSERT_NE(results[0].baseline, nullptr);
-    EXPECT_EQ(results[0].baseline->steps_per_contact, 50);
+    ASSERT_NE(results[0].baseline, nullptr); // the default's cheapest that meets 1 %: N_c = 100
+    EXPECT_EQ(results[0].baseline->steps_per_contact, 100);
+    EXPECT_EQ(results[1].baseline, nullptr);
     ASSERT_NE(results[1].cheapest, nullptr);
     EXPECT_EQ(results[1].cheapest->variant, "float64_extrapolated"); // 0.1 %: 8e-4 qualifies
     for (const auto& r : results)
@@ -252,7 +253,7 @@ TEST(AccuracyReport, TargetPicksTheCheapestVariantThatMeetsIt) {
             EXPECT_EQ(r.cheapest, nullptr) << r.target.label;
         }
     const std::string table = targetTable(results, true);
-    EXPECT_NE(table.find("| restitution within 1 % (pair) | float64_extrapolated | 20 | 8.00e-04 | 0.9 (0.9-0.9) | 0.90x |"),
+    EXPECT_NE(table.find("| restitution within 1 % (pair) | float64_extrapolated | 20 | 8.00e-04 | 0.9 (0.9-0.9) | N_c 100, 2 (2-2) |"),
               std::string::npos)
         << table;
     EXPECT_NE(table.find("none reached"), std::string::npos);

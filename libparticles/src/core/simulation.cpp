@@ -265,7 +265,7 @@ public:
         // The dashpot of the first force evaluation sees v0 (H12).
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t id = m_store.id[i];
-            setVelocityState(i, static_cast<Real>(spawned.vx[id]), static_cast<Real>(spawned.vy[id]));
+            setVelocityState(i, spawned.vx[id], spawned.vy[id]);
         }
         computeForces(/*reorder=*/true);
         checkOverlap();
@@ -563,8 +563,8 @@ private:
     double stepVelocity(Real x, Real s, double a) const {
         switch (m_form) {
         case Form::Displacement:
-        case Form::Extrapolated: return double(s) / m_dt + 0.5 * a * m_dt;
-        case Form::Absolute: return (double(x) - double(s)) / m_dt + 0.5 * a * m_dt; // s = x_prev
+        case Form::Extrapolated: return double(s) * (1.0 / m_dt) + a * (0.5 * m_dt);
+        case Form::Absolute: return (double(x) - double(s)) * (1.0 / m_dt) + a * (0.5 * m_dt); // s = x_prev
         case Form::SymplecticEuler: return double(s) + 0.5 * a * m_dt;              // s = v_{n-1/2}
         case Form::VelocityVerlet: return double(s);                                // s = v_n
         }
@@ -574,22 +574,22 @@ private:
     double stepVelocityY(std::size_t i) const { return stepVelocity(m_store.y[i], m_store.dy[i], accelY(i)); }
 
     /// Sets slot i's state so that the next force evaluation's dashpot sees velocity v.
-    void setVelocityState(std::size_t i, Real vx, Real vy) {
-        const Real dt = static_cast<Real>(m_dt);
+    /// v·dt is formed in double and rounded once, as it always was (bit-for-bit defaults).
+    void setVelocityState(std::size_t i, double vx, double vy) {
         switch (m_form) {
         case Form::Displacement:
         case Form::Extrapolated:
-            m_store.dx[i] = vx * dt;
-            m_store.dy[i] = vy * dt;
+            m_store.dx[i] = static_cast<Real>(vx * m_dt);
+            m_store.dy[i] = static_cast<Real>(vy * m_dt);
             break;
         case Form::Absolute:
-            m_store.dx[i] = m_store.x[i] - vx * dt;
-            m_store.dy[i] = m_store.y[i] - vy * dt;
+            m_store.dx[i] = m_store.x[i] - static_cast<Real>(vx * m_dt);
+            m_store.dy[i] = m_store.y[i] - static_cast<Real>(vy * m_dt);
             break;
         case Form::SymplecticEuler:
         case Form::VelocityVerlet:
-            m_store.dx[i] = vx;
-            m_store.dy[i] = vy;
+            m_store.dx[i] = static_cast<Real>(vx);
+            m_store.dy[i] = static_cast<Real>(vy);
             break;
         }
         if (m_form == Form::Extrapolated) {
@@ -617,8 +617,11 @@ private:
     void startUp() {
         const std::size_t n = m_store.size();
         const double half_dt2 = 0.5 * m_dt * m_dt, half_dt = 0.5 * m_dt;
+        const Real gx = static_cast<Real>(gravityX()), gy = static_cast<Real>(gravityY());
         for (std::size_t i = 0; i < n; ++i) {
-            const Real ax = static_cast<Real>(accelX(i)), ay = static_cast<Real>(accelY(i));
+            // In Real, as the displacement form always did: a + g, then times ½·dt².
+            const Real ax = (m_has_accel ? m_store.ax[i] : Real(0)) + gx;
+            const Real ay = (m_has_accel ? m_store.ay[i] : Real(0)) + gy;
             switch (m_form) {
             case Form::Displacement:
             case Form::Extrapolated: // d_0 = v0·dt − ½·a_0·dt²
@@ -1167,7 +1170,7 @@ private:
         const Real cap2 = cap * cap;
         const double W = m_scene.world_size[0], H = m_scene.world_size[1];
         m_relaxing = true;
-        for (std::size_t i = 0; i < n; ++i) setVelocityState(i, Real(0), Real(0));
+        for (std::size_t i = 0; i < n; ++i) setVelocityState(i, 0.0, 0.0);
         auto forces = [&](bool reorder) -> double {
             for (Stage stage : m_pipeline) {
                 if (stage == Stage::Grid) {

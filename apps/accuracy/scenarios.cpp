@@ -391,8 +391,8 @@ public:
         return {5, 10, 20, 50, 100, 200, 500};
     }
     std::vector<std::string> variants(bool) const override {
-        return {"float32", "float64", "float32_absolute", "float32_rsqrt", "float32_rsqrt_cf", "float32_rsqrt_newton",
-                "float32_impulse"};
+        return {"float32",         "float64",          "float32_absolute", "float32_rsqrt", "float32_rsqrt_cf",
+                "float32_rsqrt_newton", "float32_impulse", "velocity_verlet", "symplectic_euler"};
     }
     std::size_t particles() const override { return m_positions.size(); }
     double contactTime() const override { return pairContactTime(0.0); }
@@ -418,6 +418,11 @@ public:
         }
         m.steps = total;
         m.errors["energy"] = worst;
+        // Final positions for the integrator consistency check: in a gas, round-off differences
+        // grow with every collision, so this is the strict version of S1's check.
+        Snapshot last;
+        sim->snapshot(last);
+        for (double x : last.position) m.trajectory.push_back(x / kRadius);
         m.series = decimate(m.series, 400);
         return m;
     }

@@ -2,7 +2,7 @@
 //
 //   particles accuracy [-o DIR] [--quick] [--backend B] [--threads T] [--repeats R]
 //                      [--repeat-seconds S] [--scenes S1_pair,…] [--variants float32,…]
-//                      [--no-plot] [--list] [-q]
+//                      [--no-plot] [--dpi N] [--list] [-q]
 //
 // Writes DIR/accuracy.csv, DIR/energy.csv, DIR/targets.md, DIR/machine.txt and, through
 // scripts/plot-accuracy, DIR/work_precision.png, DIR/convergence.png, DIR/energy.png; prints the
@@ -43,6 +43,7 @@ struct AccuracyArgs {
     std::string scenes;
     std::string variants;
     bool no_plot = false;
+    int dpi = 90;
     bool list = false;
     bool quiet = false;
 };
@@ -103,10 +104,15 @@ void printPlan(bool quick) {
     }
     fmt::print("scenes{}:\n", quick ? " (--quick)" : "");
     for (const auto& s : makeScenarios(quick)) {
+        // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "," + to_string(n).
+        auto join = [](std::string& list, const std::string& item) {
+            if (!list.empty()) list += ',';
+            list += item;
+        };
         std::string grid, variants, metrics;
-        for (int n : s->grid(quick)) grid += (grid.empty() ? "" : ",") + std::to_string(n);
-        for (const auto& v : s->variants(quick)) variants += (variants.empty() ? "" : ",") + v;
-        for (const auto& m : s->metrics()) metrics += (metrics.empty() ? "" : ",") + m;
+        for (int n : s->grid(quick)) join(grid, std::to_string(n));
+        for (const auto& v : s->variants(quick)) join(variants, v);
+        for (const auto& m : s->metrics()) join(metrics, m);
         fmt::print("  {:<16} {}\n  {:<16} N_c {}; t_c = {:.6g} s; metrics {}\n  {:<16} variants {}\n", s->name(),
                    s->description(), "", grid, s->contactTime(), metrics, "", variants);
     }
@@ -183,7 +189,7 @@ int accuracyCommand(const AccuracyArgs& args) {
     {
         auto f = open(dir / "machine.txt");
         f << "machine: " << machine << "\nbackend: " << options.backend << " x " << options.threads
-          << " threads\nrepeats: " << options.timing.repeats << " (each >= " << options.timing.min_repeat_seconds
+          << (options.threads == 1 ? " thread" : " threads") << "\nrepeats: " << options.timing.repeats << " (each >= " << options.timing.min_repeat_seconds
           << " s)\nstudy: " << (args.quick ? "quick" : "full") << ", " << fmt::format("{:.1f}", seconds) << " s\n";
     }
     int unavailable = 0;
@@ -196,7 +202,8 @@ int accuracyCommand(const AccuracyArgs& args) {
     fmt::print("wrote {} ({} rows), {}, {} in {:.1f} s\n", csv.string(), rows.size(), energy.string(), table.string(), seconds);
     if (!args.no_plot) {
         const int status = runShell("/usr/bin/python3 " + shellQuote(plot_script.string()) + " " + shellQuote(csv.string()) +
-                                    " --energy " + shellQuote(energy.string()) + " -o " + shellQuote(dir.string()));
+                                    " --energy " + shellQuote(energy.string()) + " -o " + shellQuote(dir.string()) +
+                                    " --dpi " + std::to_string(args.dpi));
         if (status != 0) throw IoError(plot_script.string() + " failed (exit " + std::to_string(status) + ")");
         fmt::print("plots: {}, {}, {}\n", (dir / "work_precision.png").string(), (dir / "convergence.png").string(),
                    (dir / "energy.png").string());
@@ -222,6 +229,7 @@ Subcommand addAccuracyCommand(CLI::App& app) {
     cmd->add_option("--scenes", args->scenes, "comma-separated scenes to run (default: all; see --list)");
     cmd->add_option("--variants", args->variants, "comma-separated variants to run (default: all; see --list)");
     cmd->add_flag("--no-plot", args->no_plot, "write the CSV files only");
+    cmd->add_option("--dpi", args->dpi, "resolution of the PNG files (default: 90)")->check(CLI::Range(20, 600));
     cmd->add_flag("--list", args->list, "print the variants (their --set overrides) and scenes, and exit");
     cmd->add_flag("-q,--quiet", args->quiet, "no line per point");
     return {cmd, [args] { return accuracyCommand(*args); }};

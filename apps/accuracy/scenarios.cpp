@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -57,6 +58,12 @@ std::string list(const std::vector<std::array<double, 2>>& items) {
     }
     s += "]";
     return s;
+}
+
+std::string shortNumber(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g", v);
+    return buffer;
 }
 
 /// splitmix64: the same stream on every platform.
@@ -154,7 +161,7 @@ public:
     std::string name() const override { return m_name; }
     std::string description() const override {
         return std::string(m_wall ? "one disk on the floor wall, g = 0" : "two equal disks head on") + ", zeta = " +
-               tomlNumber(m_zeta) + ", " + std::to_string(m_phases) + " impact phases";
+               shortNumber(m_zeta) + ", " + std::to_string(m_phases) + " impact phases";
     }
     std::vector<std::string> metrics() const override { return {"restitution", "contact_time", "max_overlap"}; }
     std::vector<int> grid(bool quick) const override {

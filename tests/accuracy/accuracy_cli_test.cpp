@@ -133,6 +133,7 @@ TEST(AccuracyCliArgs, BadArgumentsExitTwoWithAClearMessage) {
                           Case{"--variants float16 --no-plot", "unknown variant 'float16'"},
                           Case{"--repeats 0", "--repeats"},
                           Case{"--threads -1", "--threads"},
+                          Case{"--dpi 5", "--dpi"},
                           Case{"--backend abacus --no-plot", "abacus"},
                           Case{"--no-plot -o " + quote(file.string()), "exists and is not a directory"},
                           Case{"--frobnicate", "frobnicate"}}) {

@@ -135,6 +135,7 @@ gtest_discover_tests(accuracy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT 
 add_executable(hard_case_tests
   support/test_main.cpp
   hard_cases/collision_cases_test.cpp
+  hard_cases/engine_option_cases_test.cpp
   hard_cases/robustness_cases_test.cpp
   hard_cases/stability_cases_test.cpp
 )

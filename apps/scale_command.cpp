@@ -120,12 +120,12 @@ void printPrediction(const CostModel& model, const std::vector<Prediction>& pred
     int held = 0;
     for (const auto& p : predictions) held = std::max(held, p.barrier_threads);
     fmt::print("\nprediction for {} ({} scaling): the measured per-task costs of the {}-thread run ({}) dealt to P workers "
-               "by greedy list scheduling in task order, per parallel run plus the cost of an empty run with as many "
+               "{}, per parallel run plus the cost of an empty run with as many "
                "tasks (measured on this machine up to {} threads, held beyond); serial parts constant{}; memory "
                "bandwidth not modelled\n",
                model.backend, weak ? "weak" : "strong", model.reference_threads,
                task_costs == "mean" ? "each task's mean" : "each task's shortest run, rescaled to the measured total",
-               held, weak ? " per unit of work (x P)" : "");
+               describe(model.schedule), held, weak ? " per unit of work (x P)" : "");
     const Measurement* reference = measured.count(model.reference_threads) ? measured.at(model.reference_threads) : nullptr;
     // Per unit of work: a weak run's scene is `growth` times the reference's.
     const double reference_work = reference ? breakdown(*reference).work / reference->growth : 0.0;

@@ -38,6 +38,60 @@ double makespanLowerBound(const std::vector<double>& task_seconds, int workers) 
     return std::max(sum / workers, longest);
 }
 
+double staticBlockMakespan(const std::vector<double>& task_seconds, int workers) {
+    workers = std::max(1, workers);
+    const std::size_t n = task_seconds.size();
+    const std::size_t p = static_cast<std::size_t>(workers);
+    const std::size_t q = n / p, extra = n % p;
+    double makespan = 0.0;
+    std::size_t begin = 0;
+    for (std::size_t t = 0; t < p && begin < n; ++t) {
+        const std::size_t end = begin + q + (t < extra ? 1 : 0);
+        makespan = std::max(makespan, std::accumulate(task_seconds.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                      task_seconds.begin() + static_cast<std::ptrdiff_t>(end), 0.0));
+        begin = end;
+    }
+    return makespan;
+}
+
+double dynamicChunkMakespan(const std::vector<double>& task_seconds, int workers, int chunk) {
+    const std::size_t c = static_cast<std::size_t>(std::max(1, chunk));
+    std::vector<double> chunks;
+    for (std::size_t i = 0; i < task_seconds.size(); i += c)
+        chunks.push_back(std::accumulate(task_seconds.begin() + static_cast<std::ptrdiff_t>(i),
+                                         task_seconds.begin() + static_cast<std::ptrdiff_t>(std::min(i + c, task_seconds.size())),
+                                         0.0));
+    return listScheduleMakespan(chunks, workers);
+}
+
+int openMpChunk(int task_count, int workers) {
+    constexpr int kChunksPerThread = 4; // openmp.cpp's
+    const int per_run = kChunksPerThread * std::max(1, workers);
+    return (std::max(1, task_count) + per_run - 1) / per_run;
+}
+
+Schedule scheduleOf(const std::string& backend) { return backend == "openmp" ? Schedule::DynamicChunks : Schedule::Greedy; }
+
+double scheduleMakespan(const std::vector<double>& task_seconds, int workers, Schedule schedule) {
+    switch (schedule) {
+    case Schedule::DynamicChunks:
+        return dynamicChunkMakespan(task_seconds, workers, openMpChunk(static_cast<int>(task_seconds.size()), workers));
+    case Schedule::StaticBlocks: return staticBlockMakespan(task_seconds, workers);
+    case Schedule::Greedy: break;
+    }
+    return listScheduleMakespan(task_seconds, workers);
+}
+
+const char* describe(Schedule schedule) {
+    switch (schedule) {
+    case Schedule::DynamicChunks:
+        return "in contiguous chunks of ceil(n/(4P)) tasks, each to the worker free first (schedule(dynamic, chunk))";
+    case Schedule::StaticBlocks: return "in P contiguous blocks, one per worker (schedule(static))";
+    case Schedule::Greedy: break;
+    }
+    return "by greedy list scheduling in task order (work stealing approximated)";
+}
+
 double speedup(double t_ref, int p_ref, double t_p, int p, bool weak) {
     if (!(t_ref > 0.0) || !(t_p > 0.0) || p < 1 || p_ref < 1) return 0.0;
     return weak ? p * (t_ref / t_p) : p_ref * (t_ref / t_p);
@@ -241,6 +295,7 @@ CostModel costModel(const Measurement& reference, TaskCosts costs) {
     const double steps =
         static_cast<double>(std::max<std::int64_t>(1, reference.profile.steps > 0 ? reference.profile.steps : reference.steps));
     model.backend = reference.backend;
+    model.schedule = scheduleOf(reference.backend);
     model.task_costs = costs == TaskCosts::Mean ? "mean" : "shortest";
     model.reference_threads = reference.threads;
     model.measured = reference.phases.total / steps; // the median repeat, as the profile
@@ -314,7 +369,7 @@ Prediction predict(const CostModel& model, int threads, const std::map<int, Barr
     for (const SiteModel& s : model.sites) {
         tasks.clear();
         for (int k = 0; k < factor; ++k) tasks.insert(tasks.end(), s.task_seconds.begin(), s.task_seconds.end());
-        const double critical = listScheduleMakespan(tasks, p.threads);
+        const double critical = scheduleMakespan(tasks, p.threads, model.schedule);
         const double lower = makespanLowerBound(tasks, p.threads);
         const double barrier = barrierCost(*table, static_cast<int>(tasks.size()));
         const int row = rowOf(s.phase, s.index);

@@ -12,8 +12,9 @@
 // The prediction model (README, "particles scale"):
 //   T(P) = Σ_sites r_s · (L_s(P) + b_s(P)) + Σ_phases serial + other
 // where r_s is how often site s runs per step, L_s(P) the makespan of its measured task costs
-// dealt to P workers by greedy list scheduling in task order (listScheduleMakespan: what OpenMP's
-// schedule(dynamic, 1) does; TBB's work stealing is approximated by it), b_s(P) the measured cost
+// dealt to P workers as the backend deals them (scheduleOf): greedy list scheduling in task order
+// for tbb (its work stealing approximated) and std::thread, contiguous chunks of ceil(n/(4P))
+// tasks dealt greedily for openmp (libparticles/src/exec/openmp.cpp says why), b_s(P) the measured cost
 // of an empty parallel run with the same task count on P threads (held at the largest measured P
 // not above the core count when P is larger), and the serial parts (the phases' time outside
 // parallel runs, and the step's time outside phases) are constant. Memory bandwidth and cache
@@ -39,6 +40,37 @@ double listScheduleMakespan(const std::vector<double>& task_seconds, int workers
 
 /// max(Σ c / P, max c): no schedule of these tasks on P workers can finish earlier.
 double makespanLowerBound(const std::vector<double>& task_seconds, int workers);
+
+/// libgomp's schedule(static) without a chunk size: n tasks in P contiguous blocks, worker t
+/// takes the t-th; the first n mod P blocks hold ⌊n/P⌋ + 1 tasks, the others ⌊n/P⌋. Returns the
+/// largest block's sum. workers < 1 counts as 1.
+double staticBlockMakespan(const std::vector<double>& task_seconds, int workers);
+
+/// schedule(dynamic, chunk): the tasks cut into contiguous chunks of `chunk` (the last shorter),
+/// the chunks dealt by greedy list scheduling in order. chunk < 1 counts as 1.
+double dynamicChunkMakespan(const std::vector<double>& task_seconds, int workers, int chunk);
+
+/// The openmp backend's chunk: ceil(n / (4 P)) tasks (libparticles/src/exec/openmp.cpp, whose
+/// kChunksPerThread this mirrors). n, P < 1 count as 1.
+int openMpChunk(int task_count, int workers);
+
+/// How a backend deals one parallel run's tasks to its workers.
+enum class Schedule {
+    Greedy,        ///< each task in index order to the worker free first: the threads backend's
+                   ///< shared counter exactly, oneTBB's work stealing approximately
+    DynamicChunks, ///< schedule(dynamic, openMpChunk(n, P)) (dynamicChunkMakespan): the openmp backend
+    StaticBlocks,  ///< schedule(static) (staticBlockMakespan): no backend; the alternative openmp.cpp
+                   ///< rejects, kept to show what it would give
+};
+
+/// The schedule of a backend by its name: "openmp" → DynamicChunks, any other → Greedy.
+Schedule scheduleOf(const std::string& backend);
+
+/// The makespan of the tasks on P workers under `schedule`.
+double scheduleMakespan(const std::vector<double>& task_seconds, int workers, Schedule schedule);
+
+/// A few words for the terminal: how `schedule` deals the tasks.
+const char* describe(Schedule schedule);
 
 // ---- speedup and efficiency ---------------------------------------------------------------
 
@@ -148,6 +180,7 @@ struct CostModel {
     int reference_threads = 1;
     std::string backend;
     std::string task_costs;            ///< "mean" or "shortest" (TaskCosts)
+    Schedule schedule = Schedule::Greedy; ///< the backend's (scheduleOf)
 };
 
 /// How a task's cost per run is taken from the profile.

@@ -1,6 +1,6 @@
 // The arithmetic of `particles scale` on synthetic numbers with known answers: list scheduling,
-// speedup and efficiency, the prediction from a per-stripe cost table, the phase breakdown, the
-// weak-scaling growth of a scene, thread lists and the CSV columns.
+// static blocks and dynamic chunks, speedup and efficiency, the prediction from a per-stripe cost
+// table, the phase breakdown, the weak-scaling growth of a scene, thread lists and the CSV columns.
 
 #include <gtest/gtest.h>
 
@@ -40,6 +40,36 @@ TEST(ScaleListSchedule, LowerBoundAndGrahamUpperBound) {
     }
     EXPECT_DOUBLE_EQ(makespanLowerBound(costs, 2), 10.5);
     EXPECT_DOUBLE_EQ(makespanLowerBound(costs, 16), 5.0);
+}
+
+TEST(ScaleStaticBlocks, KnownMakespans) {
+    // libgomp's schedule(static): n tasks in P contiguous blocks, the first n mod P one longer.
+    // {5,1,1 | 1,1,1}: the long task's block is 7, where greedy list scheduling gives 5.
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({5, 1, 1, 1, 1, 1}, 2), 7.0);
+    // 5 tasks on 2: blocks of 3 and 2, {1,1,1 | 1,5} → 6 (greedy: 7).
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({1, 1, 1, 1, 5}, 2), 6.0);
+    // 7 tasks on 3: q = 2, one extra: {1,2,3 | 4,5 | 6,7} → 13.
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({1, 2, 3, 4, 5, 6, 7}, 3), 13.0);
+    // A pile in the left half of the world: every heavy stripe in worker 0's block.
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({3, 3, 3, 3, 0, 0, 0, 0}, 2), 12.0);
+    EXPECT_DOUBLE_EQ(listScheduleMakespan({3, 3, 3, 3, 0, 0, 0, 0}, 2), 6.0);
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({1, 2, 3, 4}, 1), 10.0);  // one worker: the sum
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({1, 2, 3, 4}, 64), 4.0);  // more workers than tasks: one each
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({1, 2, 3, 4}, 0), 10.0);  // < 1 worker counts as 1
+    EXPECT_DOUBLE_EQ(staticBlockMakespan({}, 4), 0.0);
+    // Never below the lower bound, for any P.
+    const std::vector<double> costs = {4, 1, 1, 1, 1, 3, 2, 2, 5, 1};
+    for (int p : {1, 2, 3, 4, 8, 16}) EXPECT_LE(makespanLowerBound(costs, p), staticBlockMakespan(costs, p) + 1e-12) << p;
+}
+
+TEST(ScaleDynamicChunks, KnownMakespans) {
+    // Chunks of 2: {3,1 | 1,1 | 2,2 | 2} = {4, 2, 4, 2}; worker 0 takes 4, worker 1 takes 2 then
+    // (free at 2) the second 4 → 6, worker 0 (free at 4) the last 2 → 6.
+    EXPECT_DOUBLE_EQ(dynamicChunkMakespan({3, 1, 1, 1, 2, 2, 2}, 2, 2), 6.0);
+    // Chunk 1 is plain list scheduling; a chunk of n, one worker's whole run.
+    EXPECT_DOUBLE_EQ(dynamicChunkMakespan({1, 1, 1, 1, 5}, 2, 1), 7.0);
+    EXPECT_DOUBLE_EQ(dynamicChunkMakespan({1, 1, 1, 1, 5}, 2, 5), 9.0);
+    EXPECT_DOUBLE_EQ(dynamicChunkMakespan({1, 1, 1, 1, 5}, 2, 0), 7.0); // chunk < 1 counts as 1
 }
 
 TEST(ScaleFormulas, SpeedupAndEfficiency) {
@@ -112,6 +142,74 @@ TEST(ScalePredict, SyntheticStripeTableKnownAnswer) {
     // The bound replaces each makespan by max(Σ/P, longest): at P = 2, even max(4, 4) = 4, odd 4,
     // chunks max(1.5, 1) + 0.05.
     EXPECT_NEAR(p2.bound, 4 + 4 + 1.55 + 0.3 + 0.5 + 0.1, 1e-12);
+}
+
+TEST(ScalePredict, BackendsUseTheirOwnSchedule) {
+    EXPECT_EQ(scheduleOf("openmp"), Schedule::DynamicChunks);
+    EXPECT_EQ(scheduleOf("tbb"), Schedule::Greedy);
+    EXPECT_EQ(scheduleOf("threads"), Schedule::Greedy); // std::thread: one shared counter
+    Measurement m;
+    m.threads = 1;
+    m.steps = 1;
+    m.backend = "openmp";
+    EXPECT_EQ(costModel(m).schedule, Schedule::DynamicChunks);
+    m.backend = "tbb";
+    EXPECT_EQ(costModel(m).schedule, Schedule::Greedy);
+}
+
+TEST(ScalePredict, OpenMpChunks) {
+    // ceil(n / (4 P)): the dense pile's 276 stripes per colour on 2 threads in chunks of 35 (8 chunks,
+    // the last 31), its 25 integrate chunks in chunks of 4; one task per chunk from 69 threads on.
+    EXPECT_EQ(openMpChunk(276, 2), 35);
+    EXPECT_EQ(openMpChunk(25, 2), 4);
+    EXPECT_EQ(openMpChunk(276, 69), 1);
+    EXPECT_EQ(openMpChunk(8, 1), 2);
+    EXPECT_EQ(openMpChunk(0, 0), 1);
+    // 16 tasks on 2 workers: chunks of 2 with sums {4,0,4,0,2,0,2,0}, dealt greedily: worker 0
+    // takes 4, worker 1 the 0 and the second 4, then the 2s go one to each: 6 and 6. Static halves:
+    // {3,1,0,0,2,2,0,0} = 8 against {1,1,0,0,1,1,0,0} = 4.
+    const std::vector<double> costs = {3, 1, 0, 0, 2, 2, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0};
+    EXPECT_DOUBLE_EQ(scheduleMakespan(costs, 2, Schedule::DynamicChunks), 6.0);
+    EXPECT_DOUBLE_EQ(scheduleMakespan(costs, 2, Schedule::StaticBlocks), 8.0);
+    EXPECT_DOUBLE_EQ(scheduleMakespan(costs, 2, Schedule::Greedy), 6.0);
+    // The pile in the left half, 8 stripes on 2 workers: chunks of 1, so greedy: {3 | 3 | 3 | 3} → 6,
+    // where static halves give 12.
+    EXPECT_DOUBLE_EQ(scheduleMakespan({3, 3, 3, 3, 0, 0, 0, 0}, 2, Schedule::DynamicChunks), 6.0);
+}
+
+TEST(ScalePredict, DynamicChunksKnownAnswer) {
+    CostModel model = syntheticModel();
+    model.schedule = Schedule::DynamicChunks;
+    const auto barriers = syntheticBarriers();
+    EXPECT_NEAR(predict(model, 1, barriers, 2, false).seconds, 19.6, 1e-12);
+    // P = 1 would chunk 5 tasks by 2, but one worker takes everything: 8 + 8 + 3 + 0.5 + 0.1.
+    // P = 2: every site has < 9 tasks, so chunks of 1: the greedy answer, 10.95.
+    EXPECT_NEAR(predict(model, 2, barriers, 2, false).seconds, 10.95, 1e-12);
+    // Weak at P = 2 (tables twice): even 10 tasks → chunks of 2: {4,1 | 1,1 | 1,4 | 1,1 | 1,1} =
+    // {5,2,5,2,2}: w0 5, w1 2, w1 5 → 7, w0 2 → 7, w0 or w1 (tie → w0) 2 → 9. Odd 8 tasks → chunks
+    // of 1: 8. Chunks 6 → 1 each: 3 + b(6 → 5) 0.2. Barriers 0.4, serial 1.0, other 0.1.
+    EXPECT_NEAR(predict(model, 2, barriers, 2, true).seconds, 9 + 8 + 3.2 + 0.4 + 1.0 + 0.1, 1e-12);
+}
+
+TEST(ScalePredict, StaticBlocksKnownAnswer) {
+    CostModel model = syntheticModel();
+    model.schedule = Schedule::StaticBlocks;
+    const auto barriers = syntheticBarriers();
+    // P = 1: one block, the same as greedy: 19.6.
+    EXPECT_NEAR(predict(model, 1, barriers, 2, false).seconds, 19.6, 1e-12);
+    // P = 2: even {4,1,1 | 1,1} → 6 (greedy: 4), odd {2,2 | 2,2} → 4, chunks {1,1 | 1} → 2 + b(3)
+    // = 2.05, colour barriers 0.3, serial 0.5, other 0.1.
+    const Prediction p2 = predict(model, 2, barriers, 2, false);
+    EXPECT_NEAR(p2.phase_seconds[1], 6.0, 1e-12);
+    EXPECT_NEAR(p2.phase_seconds[2], 4.0, 1e-12);
+    EXPECT_NEAR(p2.phase_seconds[5], 2.05, 1e-12);
+    EXPECT_NEAR(p2.seconds, 12.95, 1e-12);
+    EXPECT_NEAR(p2.speedup, 19.6 / 12.95, 1e-12);
+    // The bound does not depend on the schedule: as greedy's, 4 + 4 + 1.55 + 0.3 + 0.5 + 0.1.
+    EXPECT_NEAR(p2.bound, 10.45, 1e-12);
+    // P = 4: even 5 tasks → blocks {4,1 | 1 | 1 | 1} → 5, odd one each → 2, chunks one each → 1
+    // + 0.05: 5 + 2 + 1.05 + 0.3 + 0.5 + 0.1 (greedy: 7.95).
+    EXPECT_NEAR(predict(model, 4, barriers, 2, false).seconds, 8.95, 1e-12);
 }
 
 TEST(ScalePredict, WeakTilesTheTableAndScalesSerialParts) {

@@ -208,11 +208,14 @@ std::string softLinkTarget(hid_t f, const std::string& path) {
     return target;
 }
 
-/// The number of chunks of the object header at `path`.
-unsigned headerChunks(hid_t f, const std::string& path) {
+/// Whether the object header at `path` is one chunk inside one 4 KiB page of the file: the
+/// kernel writes it in one piece, so a kill during the flush that rewrites it cannot tear it
+/// (a torn header fails its checksum: the object is lost for every reader).
+bool headerInOnePage(hid_t f, const std::string& path) {
     H5O_info_t info{};
-    EXPECT_GE(H5Oget_info_by_name2(f, path.c_str(), &info, H5O_INFO_HDR, H5P_DEFAULT), 0) << path;
-    return info.hdr.nchunks;
+    EXPECT_GE(H5Oget_info_by_name2(f, path.c_str(), &info, H5O_INFO_BASIC | H5O_INFO_HDR, H5P_DEFAULT), 0)
+        << path;
+    return info.hdr.nchunks == 1 && info.addr / 4096 == (info.addr + info.hdr.space.total - 1) / 4096;
 }
 
 std::vector<hsize_t> chunkOf(hid_t f, const std::string& path) {
@@ -336,6 +339,14 @@ TEST_F(H5mdTest, WritesTheH5mdLayout) {
     // the count of complete frames
     EXPECT_EQ(readRawAttribute<std::int64_t>(id, "/particles/all", "frames", H5T_NATIVE_INT64),
               (std::vector<std::int64_t>{3}));
+    // Every header that a frame rewrites (the extent of each series, the count) lies in one page.
+    EXPECT_TRUE(headerInOnePage(id, "/particles/all"));
+    std::vector<std::string> elements{"/particles/all/position", "/particles/all/velocity"};
+    for (const char* name : kObservables) elements.push_back(std::string("/observables/") + name);
+    for (const std::string& element : elements) {
+        for (const char* part : {"/step", "/time", "/value"})
+            EXPECT_TRUE(headerInOnePage(id, element + part)) << element + part;
+    }
 
     // checkpoint: the first one goes to slot 0, which /checkpoint names and mirrors
     const Checkpoint c = sampleCheckpoint(n, 200);
@@ -504,10 +515,10 @@ TEST_F(H5mdTest, CheckpointsAlternateBetweenTwoSlotsAndAllocateNothing) {
             EXPECT_TRUE(bitwiseEqual(readRaw<double>(f.get(), other + "/x", H5T_NATIVE_DOUBLE),
                                      sampleCheckpoint(n, 100 * (k - 1)).x));
         }
-        // Every header a checkpoint or a frame count rewrites stays one chunk (rewritten in one
-        // piece), and checkpoints take no file space once both slots have held one.
+        // Every header a checkpoint or a frame count rewrites stays one chunk in one page (rewritten
+        // in one piece), and checkpoints take no file space once both slots have held one.
         for (const char* object : {"/checkpoint", "/checkpoint/slot0", "/checkpoint/slot1", "/particles/all"})
-            EXPECT_EQ(headerChunks(f.get(), object), 1u) << object;
+            EXPECT_TRUE(headerInOnePage(f.get(), object)) << object;
         hsize_t size = 0;
         ASSERT_GE(H5Fget_filesize(f.get(), &size), 0);
         if (k == 1) size_after_two = size;

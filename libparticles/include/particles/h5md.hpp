@@ -21,7 +21,8 @@
 ///                              {id, x, …} are soft links into it (through /checkpoint/current)
 /// Every frame is flushed: a run killed at any moment leaves a file readable up to its last
 /// complete frame, with a checkpoint of a complete step (see h5md_writer.cpp for how). The objects
-/// are in the HDF5 1.10 formats under a version 2 superblock: reading takes HDF5 1.10 or later.
+/// are in the HDF5 1.10 formats under a version 2 superblock, with paged file space (4 KiB pages,
+/// so that a kill cannot tear an object header): reading takes HDF5 1.10.1 or later.
 
 #include <cstdint>
 #include <memory>

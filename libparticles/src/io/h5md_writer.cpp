@@ -41,9 +41,20 @@
 //   extensible array, to which a frame adds entries and blocks but where the entries of earlier
 //   frames never move. The 1.8 index, a version 1 B-tree, splits nodes in place as it grows; a
 //   kill between the writes of a split lost the index of every earlier frame.
-// - File space comes in large blocks (detail::writerAccess()), so what a flush references lies
-//   mostly within the end-of-allocation already recorded; openForResume() extends that to the
-//   end of the file before it cuts rows (H5Fincrement_filesize).
+// - File space is paged, in 4 KiB pages (detail::writerCreation()): no object header and no
+//   small block of a chunk index crosses a page boundary. The kernel copies a write() page by
+//   page and stops between two pages for SIGKILL, so a block across a boundary, rewritten in
+//   place, could be left half new and fail its checksum for every reader: before paging, kills
+//   lost /particles/all/velocity/step that way (about 1 in 1000; its header straddled offset
+//   4096, /checkpoint's 12288). Within one page a rewrite is all old or all new. The cost: a
+//   chunk larger than a page starts on a page, so each one pads up to 4 KiB (N = 300: files 1.6
+//   times larger; N ≥ 1000: about 2 %).
+//   What is left: a chunk index of more than about 8000 frames has blocks of 512 entries (4 KiB
+//   and a few bytes), which span two pages, and a kill that splits their rewrite can lose up to
+//   512 earlier frames of that series.
+// - A kill in the middle of a flush can leave a chunk index pointing past the end-of-allocation
+//   that the superblock records (it is written last); openForResume() extends that to the end
+//   of the file before it cuts rows (H5Fincrement_filesize).
 // Readers (readLastFrame, openForResume) take the first @frames rows of every series, and the
 // checkpoint slot that detail::committedCheckpointSlot() finds. The caller writes a frame, then
 // the checkpoint of the same step; a run killed between the two leaves frames past the
@@ -500,7 +511,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     }
 
     const PropertyList access = detail::writerAccess(context);
-    File file(context.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), "create"));
+    const PropertyList creation = detail::writerCreation(context);
+    File file(context.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()), "create"));
     // The superblock is written (version 2) with the bounds above; the objects take the 1.10
     // formats, for the chunk index of the time series: an extensible array, which an appended
     // frame extends without rewriting where earlier frames are indexed (a version 1 B-tree, the

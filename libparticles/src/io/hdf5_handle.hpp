@@ -156,9 +156,10 @@ private:
 ///   end-of-allocation recorded at the last flush: "addr overflow" for every later reader).
 ///   HDF5 requires automatic resizing to be off when evictions are; the cache then grows with
 ///   the metadata touched, a few kB per frame.
-/// - File space is taken in blocks of 1 MiB (raw data) and 64 KiB (metadata) rather than 2 KiB:
-///   most allocations then lie inside the end-of-allocation that the last flush recorded, so a
-///   kill in the middle of a flush seldom leaves a chunk index pointing past it.
+/// - Files of earlier versions, without paged file space (writerCreation()), take file space in
+///   blocks of 1 MiB (raw data) and 64 KiB (metadata) rather than 2 KiB: most allocations then lie
+///   inside the end-of-allocation that the last flush recorded, so a kill in the middle of a flush
+///   seldom leaves a chunk index pointing past it. Paged files allocate by pages and ignore both.
 inline PropertyList writerAccess(const Hdf5Context& context) {
     PropertyList access(context.check(H5Pcreate(H5P_FILE_ACCESS), "create a property list"));
     context.checkStatus(H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST),
@@ -174,6 +175,21 @@ inline PropertyList writerAccess(const Hdf5Context& context) {
     cache.decr_mode = H5C_decr__off;
     context.checkStatus(H5Pset_mdc_config(access.get(), &cache), "set the metadata cache settings of");
     return access;
+}
+
+/// The file creation properties of a writer: paged file space, in pages of the kernel's page
+/// size (4 KiB). A metadata block smaller than a page (every object header, every block of a
+/// chunk index up to 256 entries) then never crosses a page boundary. That matters because the
+/// kernel copies a write() page by page and stops between two pages for SIGKILL: a block across
+/// a boundary, rewritten in place by a flush, could be left half new, and its checksum would then
+/// fail for every reader ("incorrect metadata checksum": the object is lost). Within one page a
+/// rewrite is all old or all new. The free space is not kept across closes (not persistent).
+inline PropertyList writerCreation(const Hdf5Context& context) {
+    PropertyList creation(context.check(H5Pcreate(H5P_FILE_CREATE), "create a property list"));
+    context.checkStatus(H5Pset_file_space_strategy(creation.get(), H5F_FSPACE_STRATEGY_PAGE, 0, 1),
+                        "set the file space strategy of");
+    context.checkStatus(H5Pset_file_space_page_size(creation.get(), 4096), "set the file space page size of");
+    return creation;
 }
 
 /// Opens an existing file, telling "no such file" and "not an HDF5 file" apart from other failures.

@@ -476,7 +476,7 @@ public:
         } else {
             const int n = quick ? 5 : 20;
             m_count = n * n;
-            m_duration_tc = quick ? 200 : 1000;
+            m_duration_tc = quick ? 200 : 3000;
             const double rise = std::sqrt(3.0) * kRadius;
             for (int row = 0; row < n; ++row)
                 for (int k = 0; k < n; ++k)

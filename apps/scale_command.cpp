@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include "plot_scripts.hpp"
 #include "commands.hpp"
 #include "engine_setup.hpp"
 #include "scale/machine_info.hpp"
@@ -64,32 +65,7 @@ std::vector<std::string> splitList(const std::string& text) {
     return out;
 }
 
-/// scripts/plot-scaling: $PARTICLES_PLOT_SCALING, else beside an installed binary
-/// (../share/particles/), else in a source tree above the binary (build/<dir>/apps/particles).
-fs::path findPlotScript() {
-    if (const char* env = std::getenv("PARTICLES_PLOT_SCALING")) return env;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (ec) return {};
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "particles" / "plot-scaling";
-    if (fs::exists(installed, ec)) return installed;
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.parent_path(); dir = dir.parent_path()) {
-        const fs::path candidate = dir / "scripts" / "plot-scaling";
-        if (fs::exists(candidate, ec)) return candidate;
-    }
-    return {};
-}
-
-std::string shellQuote(const std::string& s) {
-    std::string out = "'";
-    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return out + "'";
-}
-
-int runShell(const std::string& command) {
-    const int raw = std::system(command.c_str());
-    return raw == -1 ? -1 : WIFEXITED(raw) ? WEXITSTATUS(raw) : 128;
-}
+fs::path findPlotScript() { return findScript("plot-scaling", "PARTICLES_PLOT_SCALING"); }
 
 std::string percent(double fraction) { return fmt::format("{:.1f} %", 100.0 * fraction); }
 

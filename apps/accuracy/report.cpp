@@ -89,6 +89,7 @@ const std::vector<Target>& targets() {
         {"floor force within 1e-4 of weight (column)", "S4_column", "floor_force", 1e-4},
         {"floor force within 1e-4 of weight (pile)", "S4_pile", "floor_force", 1e-4},
         {"position error within 0.1 R at 50 t_c", "S5_collapse", "rms_gap_50tc", 0.1},
+        {"statistics within the reference spread", "S5_collapse", "stats_sigma", 1.0},
     };
     return t;
 }

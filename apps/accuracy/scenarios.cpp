@@ -9,7 +9,9 @@
 //                    floor force against the weight, residual kinetic energy
 //   S4_pile          a hex pile settling from touching contacts, damped, gravity: the same
 //   S5_collapse      a dense block collapsing under gravity: RMS position gap / R against a
-//                    float64 run at a quarter of the finest dt, at 5 t_c and 50 t_c
+//                    float64 run at a quarter of the finest dt, at 5 t_c and 50 t_c; then, past
+//                    that horizon, statistics over seeds (initial velocities) against the same
+//                    reference's ensemble, in units of its spread
 //
 // Units: R = 1, density 1 (m = π), k = 3e4 for contacts and walls, g = 9.81: the column's bottom
 // overlap is about 1 % R, and speeds are set so that collisions overlap about 1 % R (the design
@@ -552,22 +554,83 @@ class CollapseScenario : public Scenario {
 public:
     explicit CollapseScenario(bool quick) : m_quick(quick) {
         const int n = quick ? 8 : 30;
+        m_seeds = quick ? 4 : 8;
+        m_stats_tc = quick ? 100 : 200;
         const double pitch = 2.04 * kRadius, rise = std::sqrt(3.0) / 2.0 * pitch;
-        Random rng{777};
-        const double jiggle = 0.05 * std::sqrt(kGravity * kRadius); // breaks the lattice's symmetry
         for (int row = 0; row < n; ++row)
-            for (int k = 0; k < n; ++k) {
+            for (int k = 0; k < n; ++k)
                 m_positions.push_back({kRadius + 0.5 * pitch * (row % 2) + pitch * k + 0.01, kRadius + 0.01 + row * rise});
-                m_velocities.push_back({jiggle * (2 * rng.uniform() - 1), jiggle * (2 * rng.uniform() - 1)});
-            }
+        m_velocities = velocitiesFor(0);
+        m_block_width = n * pitch + kRadius;
         m_world = {5.0 * n * kRadius, 2.5 * n * kRadius + 4.0};
+    }
+
+    /// The initial velocities of ensemble member `seed` (0: the short-horizon scene): a small
+    /// random jiggle that breaks the lattice's symmetry, a different stream per seed.
+    std::vector<std::array<double, 2>> velocitiesFor(int seed) const {
+        Random rng{777u + static_cast<std::uint64_t>(seed)};
+        const double jiggle = 0.05 * std::sqrt(kGravity * kRadius);
+        std::vector<std::array<double, 2>> v;
+        for (std::size_t i = 0; i < m_positions.size(); ++i)
+            v.push_back({jiggle * (2 * rng.uniform() - 1), jiggle * (2 * rng.uniform() - 1)});
+        return v;
+    }
+    int seeds() const { return m_seeds; }
+    int statisticsHorizon() const { return m_stats_tc; }
+
+    /// The statistical observables, in the order of one ensemble sample.
+    static std::vector<std::string> observableNames() {
+        return {"ke_half", "ke_3quarters", "ke_end", "com_height", "spread_x", "surface_1", "surface_2", "surface_3", "surface_4"};
+    }
+
+    /// One ensemble member over the statistics horizon T: kinetic energy per disk / (m g R) at
+    /// T/2, 3T/4 and T; at T the centre-of-mass height / R, the RMS horizontal spread about the
+    /// centre of mass / R, and the heap surface (highest disk top / R) in four bins of half the
+    /// block's width from the left wall.
+    std::vector<double> observe(const Variant& v, int n_c, int seed, Executor& ex) const {
+        auto sim = build(v, n_c, ex, {"particles.velocities=" + list(velocitiesFor(seed))});
+        const double n = static_cast<double>(m_positions.size()), ke_unit = n * kMass * kGravity * kRadius;
+        const std::int64_t total = static_cast<std::int64_t>(m_stats_tc) * n_c;
+        std::vector<double> out;
+        std::int64_t done = 0;
+        for (std::int64_t until : {total / 2, 3 * total / 4, total}) {
+            sim->advance(until - done);
+            done = until;
+            out.push_back(sim->observables().kinetic_energy / ke_unit);
+        }
+        Snapshot s;
+        sim->snapshot(s);
+        double cx = 0, cy = 0;
+        for (std::size_t i = 0; i < m_positions.size(); ++i) cx += s.position[2 * i] / n, cy += s.position[2 * i + 1] / n;
+        double var = 0;
+        std::array<double, 4> surface{0, 0, 0, 0};
+        for (std::size_t i = 0; i < m_positions.size(); ++i) {
+            const double x = s.position[2 * i], y = s.position[2 * i + 1];
+            var += (x - cx) * (x - cx) / n;
+            const int bin = static_cast<int>(std::floor(x / (0.5 * m_block_width)));
+            if (bin >= 0 && bin < 4) surface[bin] = std::max(surface[bin], (y + kRadius) / kRadius);
+        }
+        out.push_back(cy / kRadius);
+        out.push_back(std::sqrt(var) / kRadius);
+        out.insert(out.end(), surface.begin(), surface.end());
+        return out;
+    }
+    EnsembleStatistics ensemble(const Variant& v, int n_c, Executor& ex) const {
+        std::vector<std::vector<double>> samples;
+        for (int k = 0; k < m_seeds; ++k) samples.push_back(observe(v, n_c, k, ex));
+        return ensembleStatistics(samples);
+    }
+    const EnsembleStatistics& referenceEnsemble(Executor& ex) {
+        if (!m_reference_ensemble) m_reference_ensemble = ensemble(findVariant("float64"), referenceSteps(), ex);
+        return *m_reference_ensemble;
     }
     std::string name() const override { return "S5_collapse"; }
     std::string description() const override {
         return "dense block of " + std::to_string(m_positions.size()) +
-               " disks collapsing under gravity, zeta = 0.2, against float64 at N_c = " + std::to_string(referenceSteps());
+               " disks collapsing under gravity, zeta = 0.2, against float64 at N_c = " + std::to_string(referenceSteps()) +
+               "; statistics of " + std::to_string(m_seeds) + " seeds at " + std::to_string(m_stats_tc) + " t_c";
     }
-    std::vector<std::string> metrics() const override { return {"rms_gap_50tc", "rms_gap_5tc"}; }
+    std::vector<std::string> metrics() const override { return {"rms_gap_50tc", "rms_gap_5tc", "stats_sigma"}; }
     std::vector<int> grid(bool quick) const override {
         if (quick) return {10, 20};
         return {5, 10, 20, 50, 100, 200};
@@ -612,6 +675,11 @@ public:
         Measurement m;
         m.steps = 50 * static_cast<std::int64_t>(n_c);
         m.errors = {{"rms_gap_5tc", rmsGap(at[0], (*m_reference)[0])}, {"rms_gap_50tc", rmsGap(at[1], (*m_reference)[1])}};
+        // Past the horizon single trajectories have separated: only the ensemble's statistics count.
+        const SigmaGap g = sigmaGap(ensemble(v, n_c, ex), referenceEnsemble(ex));
+        m.errors["stats_sigma"] = g.sigma;
+        m.steps += static_cast<std::int64_t>(m_seeds) * m_stats_tc * n_c;
+        if (!std::islessequal(g.sigma, 1.0)) m.note += "statistics: worst observable " + observableNames()[g.worst] + "; ";
         return m;
     }
     Timing time(const Variant& v, int n_c, Executor& ex, const TimingPlan& plan) override {
@@ -623,6 +691,9 @@ private:
     std::vector<std::array<double, 2>> m_positions, m_velocities;
     std::array<double, 2> m_world{};
     std::optional<std::array<std::vector<double>, 2>> m_reference;
+    int m_seeds = 8, m_stats_tc = 200;
+    double m_block_width = 0;
+    std::optional<EnsembleStatistics> m_reference_ensemble;
 };
 
 } // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include "particles/errors.hpp"
 
@@ -93,6 +94,37 @@ Spread spread(std::vector<double> values) {
     s.min = values.front();
     s.max = values.back();
     return s;
+}
+
+EnsembleStatistics ensembleStatistics(const std::vector<std::vector<double>>& samples) {
+    EnsembleStatistics st;
+    if (samples.empty()) return st;
+    const std::size_t k = samples.front().size(), n = samples.size();
+    st.mean.assign(k, 0.0);
+    st.spread.assign(k, n > 1 ? 0.0 : kNaN);
+    for (const auto& s : samples)
+        for (std::size_t j = 0; j < k; ++j) st.mean[j] += s.at(j) / static_cast<double>(n);
+    if (n < 2) return st;
+    for (const auto& s : samples)
+        for (std::size_t j = 0; j < k; ++j) st.spread[j] += (s[j] - st.mean[j]) * (s[j] - st.mean[j]);
+    for (double& v : st.spread) v = std::sqrt(v / static_cast<double>(n - 1));
+    return st;
+}
+
+SigmaGap sigmaGap(const EnsembleStatistics& variant, const EnsembleStatistics& reference) {
+    SigmaGap g;
+    if (variant.mean.size() != reference.mean.size()) throw std::invalid_argument("sigmaGap: observable counts differ");
+    for (std::size_t j = 0; j < reference.mean.size(); ++j) {
+        const double diff = std::abs(variant.mean[j] - reference.mean[j]), s = reference.spread[j];
+        // Spelled out, not diff/s: the tests trap division by zero and invalid operations.
+        double r = kNaN;
+        if (diff == 0.0) r = 0.0;
+        else if (s == 0.0) r = std::numeric_limits<double>::infinity();
+        else if (!std::isnan(diff) && !std::isnan(s)) r = diff / s;
+        // NaN (a one-seed ensemble, an exploded run) must win the max.
+        if (j == 0 || (std::isnan(r) && !std::isnan(g.sigma)) || std::isgreater(r, g.sigma)) g.sigma = r, g.worst = j;
+    }
+    return g;
 }
 
 namespace {

@@ -134,6 +134,22 @@ struct Spread {
 };
 Spread spread(std::vector<double> values);
 
+/// Statistical observables of an ensemble (NUMERICS.md §4.3 (b)): samples[seed][observable].
+struct EnsembleStatistics {
+    std::vector<double> mean;
+    std::vector<double> spread; ///< sample standard deviation over the seeds (n − 1)
+};
+EnsembleStatistics ensembleStatistics(const std::vector<std::vector<double>>& samples);
+
+/// max over observables of |mean_variant − mean_ref| / spread_ref: ≤ 1 is "within the reference
+/// ensemble's spread". An observable the reference does not spread at all counts 0 if the means
+/// agree exactly and infinity if not. Also returns which observable was the worst.
+struct SigmaGap {
+    double sigma = 0.0;
+    std::size_t worst = 0;
+};
+SigmaGap sigmaGap(const EnsembleStatistics& variant, const EnsembleStatistics& reference);
+
 /// "%.17g", always with a decimal point or exponent (a TOML float).
 std::string tomlNumber(double value);
 

@@ -124,6 +124,42 @@ TEST(AccuracyStudy, CollapseGapShrinksWithDt) {
     EXPECT_LT(coarse, 1.0);
 }
 
+TEST(AccuracyStatistics, SigmaGapIsTheWorstMeanGapInReferenceSpreads) {
+    // Hand-worked: two seeds, observables (1, 10) and (3, 10): means 2 and 10, sample standard
+    // deviations sqrt(2) and 0.
+    const EnsembleStatistics ref = ensembleStatistics({{1.0, 10.0}, {3.0, 10.0}});
+    ASSERT_EQ(ref.mean.size(), 2u);
+    EXPECT_DOUBLE_EQ(ref.mean[0], 2.0);
+    EXPECT_DOUBLE_EQ(ref.spread[0], std::sqrt(2.0));
+    EXPECT_EQ(ref.spread[1], 0.0);
+    EXPECT_EQ(sigmaGap(ref, ref).sigma, 0.0);
+    const SigmaGap g = sigmaGap(ensembleStatistics({{4.0, 10.0}, {5.0, 10.0}}), ref); // mean 4.5: 2.5 / sqrt 2
+    EXPECT_DOUBLE_EQ(g.sigma, 2.5 / std::sqrt(2.0));
+    EXPECT_EQ(g.worst, 0u);
+    // A gap where the reference does not spread at all is infinitely many spreads.
+    EXPECT_TRUE(std::isinf(sigmaGap(ensembleStatistics({{2.0, 11.0}, {2.0, 11.0}}), ref).sigma));
+}
+
+TEST(AccuracyStatistics, CollapseEnsembleAgainstItselfAndAgainstWrongGravity) {
+    // NUMERICS.md §4.3 (b) on the quick S5: the float64 ensemble at the reference's own N_c is the
+    // reference ensemble (0 spreads, bit for bit); the same scene with gravity 1.5 times too
+    // strong falls and spreads visibly faster than the seeds scatter it.
+    auto executor = makeExecutor("serial", 1);
+    Scenario& s = scenario("S5_collapse");
+    const int reference_steps = 4 * s.grid(true).back();
+    const Measurement self = s.measure(findVariant("float64"), reference_steps, *executor);
+    EXPECT_EQ(self.errors.at("stats_sigma"), 0.0);
+    EXPECT_EQ(self.errors.at("rms_gap_50tc"), 0.0);
+    Variant heavy{"float64_heavy", {"time.precision=float64", "gravity.acceleration=[0.0, -14.715]"},
+                  VariantKind::Compare, false, "", "gravity 1.5 g"};
+    const double wrong = s.measure(heavy, s.grid(true).back(), *executor).errors.at("stats_sigma");
+    EXPECT_GT(wrong, 1.0);
+    EXPECT_TRUE(std::isfinite(wrong)) << "the reference's seeds must spread the observable that shows the gap";
+    std::printf("quick S5 stats_sigma: float64 N_c %d %.3g; float64 N_c 10 %.3g; gravity x1.5 %.3g\n",
+                s.grid(true).back(), s.measure(findVariant("float64"), s.grid(true).back(), *executor).errors.at("stats_sigma"),
+                s.measure(findVariant("float64"), 10, *executor).errors.at("stats_sigma"), wrong);
+}
+
 TEST(AccuracyStudy, ScenesAreWhatTheEngineRuns) {
     // The engine's own time-step analysis sees the same t_c and N_c as the study (so N_c in the
     // CSV is the engine's steps per contact), and S2's contact is the wall's.
@@ -263,7 +299,7 @@ TEST(AccuracyReport, CsvHasOneErrorColumnPerMetric) {
     const auto columns = csvColumns();
     for (const char* c : {"scene", "variant", "steps_per_contact", "error_restitution", "error_contact_time",
                           "error_max_overlap", "error_energy", "error_floor_force", "error_residual_ke",
-                          "error_rms_gap_5tc", "error_rms_gap_50tc", "error_position_vs_base", "cost_s_per_sim_s",
+                          "error_rms_gap_5tc", "error_rms_gap_50tc", "error_stats_sigma", "error_position_vs_base", "cost_s_per_sim_s",
                           "cost_min_s_per_sim_s", "cost_max_s_per_sim_s", "particle_steps_per_s", "status", "sets"})
         EXPECT_NE(std::find(columns.begin(), columns.end(), c), columns.end()) << c;
     std::ostringstream out;

@@ -198,6 +198,15 @@ private:
 
 template <class Real>
 class Engine final : public Simulation {
+    /// What the state arrays (dx, dy) hold, from NumericsSettings.
+    enum class Form { Displacement, Absolute, Extrapolated, SymplecticEuler, VelocityVerlet };
+    /// A task's deepest overlap: slots i, j (j = i for a wall).
+    struct PairOverlap {
+        double delta = 0.0;
+        std::uint32_t i = 0, j = 0; // filled by findDeepest() when a warning names them
+        int task = -1;              // the stripe (contacts) or task (walls) it was seen in
+    };
+
 public:
     Engine(const Scene& scene, Executor& executor, const SimulationOptions& options, std::vector<std::string>* warnings)
         : m_scene(scene), m_executor(executor), m_options(options) {
@@ -993,7 +1002,9 @@ private:
                                      static_cast<Real>(m_scene.contacts.damping), m_scene.contacts.clamp};
         PairOverlap* deepest = m_stripe_overlap.data();
         runStriped(phaseExecutor(), m_grid.stripeCount(), [&](int s) {
-            PairOverlap best;
+            // The deepest overlap as a branchless max (a compare-and-store per pair cost 4 % of the
+            // dense pile); the pair is looked up again only when a warning needs its ids.
+            Real best_delta = Real(0);
             forEachTouchingPairInStripe(m_grid, s, x, y, radius,
                                         [&](std::uint32_t i, std::uint32_t j, Real rx, Real ry, Real d2, Real S) {
                                             const auto g = contactGeometry<Mode>(rx, ry, d2, S, ids[i], ids[j]);
@@ -1011,10 +1022,9 @@ private:
                                                 ax[j] += fx * inv_mass[j];
                                                 ay[j] += fy * inv_mass[j];
                                             }
-                                            if (g.delta > best.delta) [[unlikely]]
-                                                best = {static_cast<double>(g.delta), i, j};
+                                            best_delta = std::max(best_delta, g.delta);
                                         });
-            deepest[s] = best;
+            deepest[s] = {static_cast<double>(best_delta), 0, 0, s};
         });
         if constexpr (Impulse) {
             // The absolute form keeps x_prev: the changed x − x_prev goes back into it.
@@ -1024,6 +1034,36 @@ private:
                     p.dy[i] = p.y[i] - m_vy[i];
                 });
         }
+    }
+
+    /// The slots of the deepest overlap seen in o.task (a stripe of the pair loop, or a wall task:
+    /// a stripe with a grid, a chunk without), found again by walking that task's disks or pairs.
+    void findDeepest(PairOverlap& o, bool wall) const {
+        const auto& p = m_store;
+        double best = -1.0;
+        if (wall) {
+            const double W = m_scene.world_size[0], H = m_scene.world_size[1];
+            const auto& sides = m_scene.walls.sides;
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                const double x = p.x[i], y = p.y[i], r = p.radius[i];
+                const double gaps[4] = {x, W - x, y, H - y};
+                for (int k = 0; k < 4; ++k)
+                    if (sides[k] && r - gaps[k] > best) {
+                        best = r - gaps[k];
+                        o.i = o.j = static_cast<std::uint32_t>(i);
+                    }
+            }
+            return;
+        }
+        forEachTouchingPairInStripe(m_grid, o.task, p.x.data(), p.y.data(), p.radius.data(),
+                                    [&](std::uint32_t i, std::uint32_t j, Real rx, Real ry, Real d2, Real S) {
+                                        const auto g = contactGeometry(rx, ry, d2, S, p.id[i], p.id[j]);
+                                        if (g.delta > best) {
+                                            best = g.delta;
+                                            o.i = i;
+                                            o.j = j;
+                                        }
+                                    });
     }
 
     /// Deepest overlap of this step over contacts and walls; warns past contacts.overlap_warning ×
@@ -1051,6 +1091,7 @@ private:
         ++m_overlap_steps_over;
         if (deepest.delta <= 2.0 * m_overlap_warned) return;
         m_overlap_warned = deepest.delta;
+        findDeepest(deepest, wall);
         const double r_min = m_time_step.radius_min;
         std::string who = wall ? "particle " + std::to_string(m_store.id[deepest.i]) + " and a wall"
                                : "particles " + std::to_string(m_store.id[deepest.i]) + " and " +
@@ -1085,7 +1126,7 @@ private:
         const Real W = static_cast<Real>(m_scene.world_size[0]), H = static_cast<Real>(m_scene.world_size[1]);
         const auto sides = m_scene.walls.sides;
         PairOverlap* deepest = m_wall_overlap.data();
-        auto wall = [&](std::size_t i, PairOverlap& best) {
+        auto wall = [&](std::size_t i, Real& best) {
             const Real r = p.radius[i], im = p.inv_mass[i];
             const Real vx = source.x[i] * source.scale, vy = source.y[i] * source.scale;
             // v_n is the disk's velocity along the wall's inward normal.
@@ -1095,16 +1136,15 @@ private:
             if (sides[2] && gaps[2] < r) p.ay[i] += law.force(r - gaps[2], vy) * im;
             if (sides[3] && gaps[3] < r) p.ay[i] -= law.force(r - gaps[3], -vy) * im;
             for (int k = 0; k < 4; ++k)
-                if (sides[k] && r - gaps[k] > best.delta) [[unlikely]]
-                    best = {static_cast<double>(r - gaps[k]), static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i)};
+                if (sides[k]) best = std::max(best, r - gaps[k]);
         };
         if (!m_has_grid) {
             const std::size_t n = m_store.size();
             phaseExecutor().parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
-                PairOverlap best;
+                Real best = Real(0);
                 for (std::size_t i = begin; i < end; ++i) wall(i, best);
-                deepest[chunk] = best;
+                deepest[chunk] = {static_cast<double>(best), 0, 0, chunk};
             });
             return;
         }
@@ -1114,7 +1154,7 @@ private:
         const std::uint32_t* start = m_grid.cellStart();
         const std::uint32_t* items = m_grid.items();
         phaseExecutor().parallelFor(m_grid.stripeCount(), [&](int s) {
-            PairOverlap best;
+            Real best = Real(0);
             for (int cu = m_grid.stripeColumnBegin(s); cu < m_grid.stripeColumnBegin(s + 1); ++cu) {
                 const std::size_t column = static_cast<std::size_t>(cu) * nv;
                 auto visitCells = [&](std::size_t c0, std::size_t c1) {
@@ -1127,7 +1167,7 @@ private:
                     visitCells(column + nv - 1, column + nv);
                 }
             }
-            deepest[s] = best;
+            deepest[s] = {static_cast<double>(best), 0, 0, s};
         });
     }
 
@@ -1256,13 +1296,6 @@ private:
     /// The executor of the step's phases: the profiler when options.profile, else the executor.
     Executor& phaseExecutor() { return *m_phase_executor; }
 
-    /// What the state arrays (dx, dy) hold, from NumericsSettings.
-    enum class Form { Displacement, Absolute, Extrapolated, SymplecticEuler, VelocityVerlet };
-    /// A task's deepest overlap: slots i, j (j = i for a wall).
-    struct PairOverlap {
-        double delta = 0.0;
-        std::uint32_t i = 0, j = 0;
-    };
 
     Scene m_scene;
     Executor& m_executor;

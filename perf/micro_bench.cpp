@@ -112,7 +112,7 @@ void BM_Integrate(benchmark::State& state) {
     for (auto _ : state) {
         ex->parallelFor(chunkCount(n), [&](int c) {
             const std::size_t b = c * kChunkSize, e = std::min(n, b + kChunkSize);
-            benchmark::DoNotOptimize(integrateRange<float, true, false>(l.x.data(), l.y.data(), l.dx.data(), l.dy.data(),
+            benchmark::DoNotOptimize(integrateRange<float, float, true, false>(l.x.data(), l.y.data(), l.dx.data(), l.dy.data(),
                                                                         l.ax.data(), l.ay.data(), b, e, 1e-8f, 0.f, -1.f,
                                                                         0.f, {1e9, 1e9}));
         });

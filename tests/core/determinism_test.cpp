@@ -187,16 +187,35 @@ TEST(Determinism, FinalStateIsBitwiseIdenticalForEveryBackendAndThreadCount) {
     }
 }
 
-TEST(Determinism, Float64FinalStateIsBitwiseIdenticalForEveryBackendAndThreadCount) {
-    const std::string toml = denseScene("float64");
-    constexpr std::int64_t kSteps = 200;
-    const FinalState reference = runTo(toml, {"serial", 1}, kSteps, 5);
+/// Runs `toml` on every backend and thread count; each final state must equal the serial one.
+FinalState expectBitwiseOnEveryBackend(const std::string& toml, std::int64_t steps, int reorder_every) {
+    const FinalState reference = runTo(toml, {"serial", 1}, steps, reorder_every);
     for (const auto& config : allBackendConfigs()) {
         SCOPED_TRACE(label(config));
-        const FinalState state = runTo(toml, config, kSteps, 5);
+        const FinalState state = runTo(toml, config, steps, reorder_every);
         expectSameSnapshot(reference.snapshot, state.snapshot);
         expectSameCheckpoint(reference.checkpoint, state.checkpoint);
     }
+    return reference;
+}
+
+TEST(Determinism, Float64FinalStateIsBitwiseIdenticalForEveryBackendAndThreadCount) {
+    expectBitwiseOnEveryBackend(denseScene("float64"), 200, 5);
+}
+
+TEST(Determinism, MixedFinalStateIsBitwiseIdenticalForEveryBackendAndThreadCount) {
+    constexpr std::int64_t kSteps = 200;
+    const FinalState reference = expectBitwiseOnEveryBackend(denseScene("mixed"), kSteps, 7);
+    // Mixed runs float32 forces on float64 positions: close to float32's trajectory, not equal.
+    const FinalState f32 = runTo(denseScene("float32"), {"serial", 1}, kSteps, 7);
+    double worst = 0.0;
+    bool all_equal = true;
+    for (std::size_t k = 0; k < f32.snapshot.position.size(); ++k) {
+        worst = std::max(worst, std::abs(f32.snapshot.position[k] - reference.snapshot.position[k]));
+        all_equal &= f32.snapshot.position[k] == reference.snapshot.position[k];
+    }
+    EXPECT_FALSE(all_equal) << "mixed must not silently run float32";
+    EXPECT_LT(worst, 1e-2);
 }
 
 TEST(Determinism, StateHashMatchesEveryStep) {
@@ -251,7 +270,8 @@ void checkRestoreContinuesBitForBit(const char* precision) {
     straight->advance(kAt);
     Checkpoint at_k;
     straight->checkpoint(at_k);
-    EXPECT_EQ(at_k.precision_bits, std::string(precision) == "float64" ? 64 : 32);
+    const std::string name = precision;
+    EXPECT_EQ(at_k.precision_bits, name == "float64" ? 64 : name == "mixed" ? 3264 : 32);
     straight->advance(kEnd - kAt);
     FinalState expected;
     straight->snapshot(expected.snapshot);
@@ -319,6 +339,23 @@ void checkRestoreContinuesBitForBit(const char* precision) {
 TEST(Determinism, RestoreAtStepKContinuesBitForBitFloat32) { checkRestoreContinuesBitForBit("float32"); }
 
 TEST(Determinism, RestoreAtStepKContinuesBitForBitFloat64) { checkRestoreContinuesBitForBit("float64"); }
+
+TEST(Determinism, RestoreAtStepKContinuesBitForBitMixed) { checkRestoreContinuesBitForBit("mixed"); }
+
+TEST(Determinism, RestoreRejectsACheckpointOfAnotherPrecision) {
+    TestWorld f32 = makeWorld(denseScene("float32"));
+    TestWorld mixed = makeWorld(denseScene("mixed"));
+    Checkpoint c;
+    f32->checkpoint(c);
+    try {
+        mixed->restore(c);
+        ADD_FAILURE() << "a float32 checkpoint restored into a mixed run";
+    } catch (const ConfigError& e) {
+        EXPECT_EQ(std::string(e.what()), "checkpoint was written in float32, the scene runs mixed");
+    }
+    mixed->checkpoint(c);
+    EXPECT_THROW(f32->restore(c), ConfigError);
+}
 
 TEST(Determinism, RestoreRejectsACheckpointOfAnotherScene) {
     TestWorld a = makeWorld(denseScene("float32"));

@@ -43,6 +43,8 @@ struct PairSetup {
     double offset = 0.0;         ///< added to both x (and the world width)
     double boost = 0.0;          ///< whole-scene velocity along x
     bool float32 = false;
+    bool mixed = false;          ///< precision "mixed" (float64 positions), overrides float32
+    bool extrapolated = false;   ///< numerics.dashpot_velocity = "extrapolated"
     double density_light = 1.0;  ///< disk 0
     double density_heavy = 1.0;  ///< disk 1 (h06_mass_ratio.toml)
     double radius_heavy = 1.0;
@@ -53,8 +55,9 @@ double massOf(double density, double radius) { return density * kPi * radius * r
 
 Scene pairScene(const PairSetup& p, double gap) {
     Scene s = hardScene(p.mass_ratio_scene ? "h06_mass_ratio.toml" : "h05_pair_impact.toml");
-    s.time.precision = p.float32 ? Precision::Float32 : Precision::Float64;
+    s.time.precision = p.mixed ? Precision::Mixed : p.float32 ? Precision::Float32 : Precision::Float64;
     s.world_size[0] += p.offset;
+    if (p.extrapolated) s.numerics.dashpot_velocity = DashpotVelocity::Extrapolated;
     const double m1 = massOf(p.density_light, kRadius), m2 = massOf(p.density_heavy, p.radius_heavy);
     const double m_eff = m1 * m2 / (m1 + m2);
     s.contacts.damping = dampingFor(p.zeta, kStiffness, m_eff);
@@ -237,48 +240,65 @@ TEST(HardH06MassRatio, LightDiskUnderAHeavyPileDoesNotHeatUp) {
 // ------------------------------------------------------------------------------------------------
 // H9: the S1 collision far from the origin (float32)
 
-TEST(HardH09FarFromOrigin, Float32CollisionRestitutionMatchesTheOriginsUpTo1e3R) {
+TEST(HardH09FarFromOrigin, CollisionRestitutionMatchesTheOriginsInFloat64AndMixedEverywhere) {
     // Offsets 0, 10, 100, 1e3, 1e4 R. The displacement form keeps the velocity in d = x − x_prev,
     // so round-off of x enters only the overlap: at 1e4 the float32 spacing of x (1e-3) is a
     // sixth of δ_max (6e-3 R at v = 0.5), and the spring is resolved in a few levels only.
     // Criterion: e within 1 % of the origin's. Measured per offset. Float32 meets it up to 100 R;
     // at 1e3 R (spacing 6e-5 = 1 % of δ_max) it measured 1.2 %, asserted ≤ 2 % as a guard and
     // reported as not meeting NUMERICS; at 1e4 R the pair never collides (recorded only).
-    // Float64 meets it everywhere.
+    // Float64 meets it everywhere, and so does precision "mixed" (float64 positions, float32
+    // otherwise: the pair's separation is rounded to float32 once, relative to itself).
+    enum { F32, F64, MIXED };
     std::vector<double> offsets = {0.0, 10.0, 100.0, 1e3, 1e4};
-    double e_origin32 = 0.0, e_origin64 = 0.0, worst32_le100 = 0.0, err32_1e3 = 0.0, worst64 = 0.0, err32_1e4 = 0.0;
+    double e_origin[3] = {0, 0, 0}, worst32_le100 = 0.0, err32_1e3 = 0.0, worst64 = 0.0, worst_mixed = 0.0, err32_1e4 = 0.0;
     for (double offset : offsets) {
-        double e32 = 0.0, e64 = 0.0;
-        for (bool f32 : {true, false}) {
+        double e[3] = {0, 0, 0};
+        for (int precision : {F32, F64, MIXED}) {
             double mean = 0.0;
             for (double phase : phases(4)) {
                 PairSetup p;
                 p.offset = offset;
-                p.float32 = f32;
+                p.float32 = precision == F32;
+                p.mixed = precision == MIXED;
                 p.phase = phase;
                 const Measured m = runPair(p);
                 // At 1e4 R in float32 d = v·dt may sit below half the spacing of x: no collision.
-                if (offset <= 1e3 || !f32) {
-                    ASSERT_TRUE(m.ended) << "offset " << offset << (f32 ? " float32" : " float64");
+                if (offset <= 1e3 || precision != F32) {
+                    ASSERT_TRUE(m.ended) << "offset " << offset << " precision " << precision;
                 }
                 mean += (m.ended ? m.e : 0.0) / 4.0;
             }
-            (f32 ? e32 : e64) = mean;
+            e[precision] = mean;
         }
-        if (offset == 0.0) e_origin32 = e32, e_origin64 = e64;
-        if (offset <= 100.0) worst32_le100 = std::max(worst32_le100, rel(e32, e_origin32));
-        else if (offset <= 1e3) err32_1e3 = rel(e32, e_origin32);
-        else err32_1e4 = rel(e32, e_origin32);
-        worst64 = std::max(worst64, rel(e64, e_origin64));
+        if (offset == 0.0)
+            for (int k = 0; k < 3; ++k) e_origin[k] = e[k];
+        if (offset <= 100.0) worst32_le100 = std::max(worst32_le100, rel(e[F32], e_origin[F32]));
+        else if (offset <= 1e3) err32_1e3 = rel(e[F32], e_origin[F32]);
+        else err32_1e4 = rel(e[F32], e_origin[F32]);
+        worst64 = std::max(worst64, rel(e[F64], e_origin[F64]));
+        worst_mixed = std::max(worst_mixed, rel(e[MIXED], e_origin[MIXED]));
     }
+    // Mixed rounds only the separation and the force arithmetic to float32, not x: its e is
+    // float64's to float32 round-off (float32 itself at x = 100 is off by its rounding of x).
+    const double mixed_vs_float64 = rel(e_origin[MIXED], e_origin[F64]);
+    const double float32_vs_float64 = rel(e_origin[F32], e_origin[F64]);
     recordFigure("H9", "pair collision float32 at offsets 0, 10, 100 R: max |e - e(0)|/e(0)", worst32_le100, "<= 0.01");
-    recordFigure("H9", "same at 1e3 R (float32 spacing = 1 % of delta_max)", err32_1e3, "<= 0.01: NOT MET (guard <= 0.02)");
+    recordFigure("H9", "same at 1e3 R (float32 spacing = 1 % of delta_max)", err32_1e3,
+                 "<= 0.01: NOT MET in float32 (guard <= 0.02; met by mixed)");
     recordFigure("H9", "same at 1e4 R (d = v dt below half the spacing: no collision; not asserted)", err32_1e4,
-                 "<= 0.01: NOT MET");
+                 "<= 0.01: NOT MET in float32 (met by mixed)");
     recordFigure("H9", "same in float64, offsets 0..1e4 R", worst64, "<= 0.01");
+    recordFigure("H9", "same in precision mixed (float64 x, float32 otherwise), offsets 0..1e4 R", worst_mixed, "<= 0.01");
+    recordFigure("H9", "at the origin (x = 100 R): |e_mixed - e_float64|/e_float64", mixed_vs_float64,
+                 "<= 1e-4 (float32 round-off of the separation)");
+    recordFigure("H9", "at the origin (x = 100 R): |e_float32 - e_float64|/e_float64", float32_vs_float64,
+                 "measured (float32 rounding of x)");
     EXPECT_LE(worst32_le100, 0.01);
     EXPECT_LE(err32_1e3, 0.02);
     EXPECT_LE(worst64, 0.01);
+    EXPECT_LE(worst_mixed, 0.01);
+    EXPECT_LE(mixed_vs_float64, 1e-4);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -289,12 +309,15 @@ TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConve
     // 1 % of §2.2; unclamped e within 1 % of §2.1. The lagged dashpot's error is first order,
     // ≈ C/N_c with C ≈ 2 at ζ = 0.5 (tests/physics/collision_test.cpp): 4 % at the default
     // N_c = 50, so 1 % needs N_c ≈ 400 here. The default dt is recorded, the 1 % asserted at
-    // N_c = 400 (dt = t_c/400 via time.dt) and the default-dt error bounded by 2.5·C/N_c.
+    // N_c = 2000 (dt = t_c/2000 via time.dt). At the default dt the second-order dashpot
+    // (numerics.dashpot_velocity = "extrapolated") is measured too: unclamped it meets the 1 %
+    // (measured 0.13 % and 0.99 %), clamped it does not (2.2 %, 3.8 %): the moment the clamped
+    // force reaches zero is resolved to one step, a first-order error of its own.
     const double omega0 = std::sqrt(kStiffness / (0.5 * kMass));
     for (double zeta : {0.5, 0.7}) {
         for (bool clamp : {true, false}) {
             const double e_ref = clamp ? clampedRestitution(zeta, omega0) : restitution(zeta);
-            double worst_fine = 0.0, worst_default = 0.0;
+            double worst_fine = 0.0, worst_default = 0.0, worst_extrapolated = 0.0;
             bool pulled = false;
             for (const BackendConfig& config : costlyBackendConfigs()) {
                 for (double phase : phases(2)) {
@@ -306,6 +329,12 @@ TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConve
                     ASSERT_TRUE(def.ended);
                     worst_default = std::max(worst_default, rel(def.e, e_ref));
                     pulled |= def.negative_force;
+                    PairSetup second_order = p;
+                    second_order.extrapolated = true;
+                    const Measured ext = runPair(second_order, config);
+                    ASSERT_TRUE(ext.ended);
+                    worst_extrapolated = std::max(worst_extrapolated, rel(ext.e, e_ref));
+                    if (clamp) pulled |= ext.negative_force;
                     // Fine dt: the same scene with dt = t_c/400.
                     Scene fine = pairScene(p, 1.0);
                     fine.time.dt_auto = false;
@@ -344,7 +373,11 @@ TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConve
             recordFigure("H11", what + ", N_c = 2000: max |e - e_ref|/e_ref", worst_fine, "<= 0.01");
             recordFigure("H11", what + ", default dt (N_c = 50): max |e - e_ref|/e_ref", worst_default,
                          "<= 0.01 (NUMERICS); measured, not asserted at 1 %");
+            recordFigure("H11", what + ", default dt, dashpot_velocity = extrapolated: max |e - e_ref|/e_ref",
+                         worst_extrapolated,
+                         clamp ? "<= 0.01: NOT MET clamped (guard <= 0.05; the release is first order)" : "<= 0.01");
             EXPECT_LE(worst_fine, 0.01) << what;
+            EXPECT_LE(worst_extrapolated, clamp ? 0.05 : 0.01) << what;
             if (clamp) {
                 EXPECT_FALSE(pulled) << what << ": the clamped force pulled at some step";
             }
@@ -370,21 +403,26 @@ TEST(HardH14GalileanBoost, BoostedCollisionKeepsRestitutionAndContactTime) {
     // met by absolute positions: x ≈ 100 rounds to 1.4e-14 (float64) and 7.6e-6 (float32) each
     // step, against a relative displacement per step of v0·dt = 4e-4; the overlap inherits that.
     // Measured 1.2e-11 and 8.4e-3; asserted with margin (1e-10, 2e-2) as guards, reported as not
-    // meeting NUMERICS (needs pair-relative or local coordinates in the engine).
-    double worst_e64 = 0.0, worst_t64 = 0.0, worst_e32 = 0.0;
+    // meeting NUMERICS (float64 would need pair-relative or double-double positions). Precision
+    // "mixed" keeps x in float64, so only d ≈ U·dt rounds in float32: it meets the float32 bound.
+    enum { F32, F64, MIXED };
+    double worst_e64 = 0.0, worst_t64 = 0.0, worst_e32 = 0.0, worst_mixed = 0.0;
     for (const BackendConfig& config : costlyBackendConfigs()) {
         for (double u_factor : {10.0, 100.0}) {
-            for (bool f32 : {false, true}) {
+            for (int precision : {F64, F32, MIXED}) {
                 for (double phase : phases(4)) {
                     PairSetup rest;
                     rest.phase = phase;
-                    rest.float32 = f32;
+                    rest.float32 = precision == F32;
+                    rest.mixed = precision == MIXED;
                     PairSetup moving = rest;
                     moving.boost = u_factor * rest.speed;
                     const Measured a = runPair(rest, config), b = runPair(moving, config);
                     ASSERT_TRUE(a.ended && b.ended);
-                    if (f32) {
+                    if (precision == F32) {
                         worst_e32 = std::max(worst_e32, std::abs(b.e - a.e));
+                    } else if (precision == MIXED) {
+                        worst_mixed = std::max(worst_mixed, std::abs(b.e - a.e));
                     } else {
                         worst_e64 = std::max(worst_e64, std::abs(b.e - a.e));
                         worst_t64 = std::max(worst_t64, std::abs(b.t_contact - a.t_contact) / a.t_contact);
@@ -396,10 +434,13 @@ TEST(HardH14GalileanBoost, BoostedCollisionKeepsRestitutionAndContactTime) {
     recordFigure("H14", "pair boosted by U = 10, 100 v0 (float64): max |e(U) - e(0)|", worst_e64,
                  "<= 1e-12: NOT MET (guard <= 1e-10)");
     recordFigure("H14", "same: max |t_c(U) - t_c(0)|/t_c", worst_t64, "<= 1e-12: NOT MET (guard <= 1e-10)");
-    recordFigure("H14", "same in float32: max |e(U) - e(0)|", worst_e32, "<= 1e-3: NOT MET (guard <= 2e-2)");
+    recordFigure("H14", "same in float32: max |e(U) - e(0)|", worst_e32, "<= 1e-3: NOT MET in float32 (guard <= 2e-2)");
+    recordFigure("H14", "same in precision mixed (float64 x, float32 otherwise): max |e(U) - e(0)|", worst_mixed,
+                 "<= 1e-3 (the float32 bound)");
     EXPECT_LE(worst_e64, 1e-10);
     EXPECT_LE(worst_t64, 1e-10);
     EXPECT_LE(worst_e32, 2e-2);
+    EXPECT_LE(worst_mixed, 1e-3);
 }
 
 // ------------------------------------------------------------------------------------------------

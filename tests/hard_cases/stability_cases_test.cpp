@@ -315,7 +315,8 @@ TEST(HardH08DensePile, DampedPileSettlesToRestAndStaysThere) {
     // sum fluctuates by 1e-5 relative, so growth counts only above 1e-20 m·g·R per disk.
     // Float32: its floor is round-off of x (spacing 1e-6 at y ≈ 10): measured KE per disk
     // 5e-10 m·g·R (meets the 1e-8 bound) and |v| 5e-5·√(gR) (misses 1e-6); asserted: KE < 1e-8,
-    // |v| < 5e-4·√(gR) (10× the measured floor).
+    // |v| < 5e-4·√(gR) (10× the measured floor). Precision "mixed" (x in float64, the rest
+    // float32) removes that floor: it is held to the float64 bounds, with float32's "never grows".
     const std::int64_t settle_steps = smallRun() ? 20000 : 40000, window = 10000;
     for (const BackendConfig& config : costlyBackendConfigs()) {
         const Settled d = settle(Precision::Float64, config, settle_steps, window);
@@ -326,6 +327,10 @@ TEST(HardH08DensePile, DampedPileSettlesToRestAndStaysThere) {
         const Settled f = settle(Precision::Float32, config, settle_steps, window);
         EXPECT_LT(f.ke_window_max, 1e-8) << configName(config);
         EXPECT_LT(f.v_max, 5e-4) << configName(config);
+        const Settled m = settle(Precision::Mixed, config, settle_steps, window);
+        EXPECT_LT(m.ke_per_disk, 1e-8) << configName(config);
+        EXPECT_LT(m.ke_window_max, 1e-8) << configName(config);
+        EXPECT_LT(m.v_max, 1e-6) << configName(config);
         if (config.backend != "serial") continue;
         recordFigure("H8", "damped pile (28 disks, zeta 0.5) settled, float64: KE per disk / (m g R)", d.ke_per_disk, "< 1e-8");
         recordFigure("H8", "same, max KE over 1e4 further steps / KE at their start", d.ke_window_growth,
@@ -335,6 +340,11 @@ TEST(HardH08DensePile, DampedPileSettlesToRestAndStaysThere) {
                      "< 1e-8 (met)");
         recordFigure("H8", "same in float32: max |v| / sqrt(g R)", f.v_max, "< 1e-6: NOT MET in float32 (guard < 5e-4)");
         recordFigure("H8", "same in float32: max KE over the 1e4 steps / KE at their start", f.ke_window_growth,
+                     "measured (round-off floor)");
+        recordFigure("H8", "same in precision mixed (float64 x): max KE per disk / (m g R) over the 1e4 steps",
+                     m.ke_window_max, "< 1e-8");
+        recordFigure("H8", "same in precision mixed: max |v| / sqrt(g R)", m.v_max, "< 1e-6");
+        recordFigure("H8", "same in precision mixed: max KE over the 1e4 steps / KE at their start", m.ke_window_growth,
                      "measured (round-off floor)");
     }
 }

@@ -594,7 +594,9 @@ const BadScene kBadScenes[] = {
     {"StepsWrongType", withGroup("[time]\nsteps = true\n"),
      {"bad.toml:6: time.steps: expected an integer, got a boolean"}},
     {"PrecisionTypo", withGroup("[time]\nprecision = \"float46\"\n"),
-     {"bad.toml:6: time.precision: expected one of \"float32\", \"float64\", got \"float46\"; did you mean \"float64\"?"}},
+     {"bad.toml:6: time.precision: expected one of \"float32\", \"float64\", \"mixed\", got \"float46\"; did you mean \"float64\"?"}},
+    {"MixedAbsolute", withGroup("[time]\nprecision = \"mixed\"\n[numerics]\nstate = \"absolute\"\n"),
+     {"bad.toml:8: numerics.state: \"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\" keeps only x in float64, not x_prev)"}},
     {"EmptyWallSides", withGroup("[walls]\nsides = []\n"),
      {"bad.toml:6: walls.sides: must name at least one side; omit [walls] instead"}},
     {"UnknownWallSide", withGroup("[walls]\nsides = [\"left\", \"up\"]\n"),
@@ -834,6 +836,7 @@ TEST(SceneHelpers, LocationsAndNames) {
     EXPECT_STREQ(toString(SpawnKind::File), "file");
     EXPECT_STREQ(toString(Precision::Float32), "float32");
     EXPECT_STREQ(toString(Precision::Float64), "float64");
+    EXPECT_STREQ(toString(Precision::Mixed), "mixed");
 }
 
 } // namespace

@@ -12,7 +12,9 @@
 
 namespace particles {
 
-enum class Precision { Float32, Float64 };
+/// Mixed: positions in float64, everything else (displacements, forces, radii, masses) in
+/// float32, so positions keep their digits far from the origin (NUMERICS.md H9, H14).
+enum class Precision { Float32, Float64, Mixed };
 enum class SpawnKind { Lattice, Hex, Random, List, File };
 
 /// Where a value came from, for error messages raised after parsing (at spawn time, say).

@@ -47,7 +47,7 @@ struct Checkpoint {
     std::int64_t step = 0;
     double time = 0.0;
     double dt = 0.0;
-    int precision_bits = 32;
+    int precision_bits = 32; ///< 32 float32, 64 float64, 3264 mixed (float64 x, y; float32 the rest)
     std::vector<std::int64_t> id;
     std::vector<double> x, y, dx, dy, ax, ay, radius, inv_mass;
     /// numerics.dashpot_velocity = "extrapolated" only: the accelerations of the step before

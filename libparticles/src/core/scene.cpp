@@ -33,6 +33,7 @@ const char* toString(Precision precision) {
     switch (precision) {
     case Precision::Float32: return "float32";
     case Precision::Float64: return "float64";
+    case Precision::Mixed: return "mixed";
     }
     return "?";
 }

@@ -21,6 +21,7 @@
 #include <limits>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 #include <unistd.h>
 
 #include "core/particle_store.hpp"
@@ -58,10 +59,12 @@ std::size_t physicalMemoryBytes() {
 
 std::size_t bytesPerParticle(const Scene& scene) {
     const std::size_t real = scene.time.precision == Precision::Float64 ? 8 : 4;
-    std::size_t b = 6 * real + 2 * 4;                 // x, y, dx, dy, radius, inv_mass; id maps
+    const std::size_t pos = scene.time.precision == Precision::Float32 ? 4 : 8;
+    std::size_t b = 2 * pos + 4 * real + 2 * 4;       // x, y, dx, dy, radius, inv_mass; id maps
     const bool accel = scene.contacts.enabled || scene.walls.enabled || scene.drag.enabled || scene.attractor.enabled;
     if (accel) b += 2 * real;                         // ax, ay
     if (scene.contacts.enabled) b += 4 * 4 + real;    // items, cell_of, bucket, alt; cell_start ≈ 1 per disk
+    if (scene.contacts.enabled && pos != real) b += pos; // mixed: the positions' own alt buffer
     return b;
 }
 
@@ -196,8 +199,16 @@ private:
     std::vector<double> m_run_busy;                      // per slot, the current run
 };
 
-template <class Real>
+/// The checkpoint's precision_bits: 32, 64, or 3264 for "mixed" (float64 x, y; float32 the rest).
+std::string precisionName(int bits) { return bits == 3264 ? "mixed" : "float" + std::to_string(bits); }
+
+/// Real: the state's arithmetic (displacements, forces, radii, masses); Pos: the positions'.
+/// Pos = Real except under precision "mixed" (Engine<float, double>).
+template <class Real, class Pos = Real>
 class Engine final : public Simulation {
+    static constexpr bool kMixed = !std::is_same_v<Pos, Real>;
+    static constexpr int kPrecisionBits = kMixed ? 3264 : static_cast<int>(sizeof(Real) * 8);
+
     /// What the state arrays (dx, dy) hold, from NumericsSettings.
     enum class Form { Displacement, Absolute, Extrapolated, SymplecticEuler, VelocityVerlet };
     /// A task's deepest overlap: slots i, j (j = i for a wall).
@@ -256,8 +267,8 @@ public:
             m_pay.assign(n, Real(0));
         }
         for (std::size_t i = 0; i < n; ++i) {
-            m_store.x[i] = static_cast<Real>(spawned.x[i]);
-            m_store.y[i] = static_cast<Real>(spawned.y[i]);
+            m_store.x[i] = static_cast<Pos>(spawned.x[i]);
+            m_store.y[i] = static_cast<Pos>(spawned.y[i]);
             m_store.radius[i] = static_cast<Real>(spawned.radius[i]);
             m_store.inv_mass[i] = static_cast<Real>(1.0 / spawned.mass[i]);
             m_store.id[i] = static_cast<std::uint32_t>(i);
@@ -367,6 +378,7 @@ public:
 
     std::size_t memoryBytes() const override {
         std::size_t b = m_store.bytes() + m_grid.bytes() + m_alt_real.capacity() * sizeof(Real) +
+                        (kMixed ? m_alt_pos.capacity() * sizeof(Pos) : 0) +
                         m_alt_index.capacity() * sizeof(std::uint32_t);
         if (!m_has_accel) b -= 2 * m_store.size() * sizeof(Real);
         return b;
@@ -449,8 +461,8 @@ public:
             const int stripes = m_grid.stripeCount();
             std::vector<Partial> per_stripe(stripes);
             const SpringDamper<double> law{m_scene.contacts.stiffness, m_scene.contacts.damping, m_scene.contacts.clamp};
-            const Real* x = m_store.x.data();
-            const Real* y = m_store.y.data();
+            const Pos* x = m_store.x.data();
+            const Pos* y = m_store.y.data();
             const Real* radius = m_store.radius.data();
             const std::uint32_t* ids = m_store.id.data();
             m_executor.parallelFor(stripes, [&](int s) {
@@ -492,9 +504,9 @@ public:
         out.step = m_step;
         out.time = time();
         out.dt = m_dt;
-        out.precision_bits = sizeof(Real) * 8;
+        out.precision_bits = kPrecisionBits;
         out.id.assign(m_store.id.begin(), m_store.id.end());
-        auto copy = [n](const std::vector<Real>& from, std::vector<double>& to) {
+        auto copy = [n](const auto& from, std::vector<double>& to) {
             to.assign(n, 0.0);
             for (std::size_t i = 0; i < from.size(); ++i) to[i] = from[i];
         };
@@ -520,9 +532,9 @@ public:
         for (const auto* v : {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass}) sizes_match &= v->size() == n;
         if (!sizes_match)
             throw ConfigError("checkpoint holds " + std::to_string(c.id.size()) + " particles, the scene " + std::to_string(n));
-        if (c.precision_bits != static_cast<int>(sizeof(Real) * 8))
-            throw ConfigError("checkpoint was written in float" + std::to_string(c.precision_bits) + ", the scene runs float" +
-                              std::to_string(sizeof(Real) * 8));
+        if (c.precision_bits != kPrecisionBits)
+            throw ConfigError("checkpoint was written in " + precisionName(c.precision_bits) + ", the scene runs " +
+                              precisionName(kPrecisionBits));
         if (c.dt != m_dt) throw ConfigError("checkpoint dt " + num(c.dt, 17) + " differs from the scene's " + num(m_dt, 17));
         if (m_form == Form::Extrapolated && (c.prev_ax.size() != n || c.prev_ay.size() != n))
             throw ConfigError("numerics.dashpot_velocity = \"extrapolated\" needs the previous step's accelerations, which "
@@ -534,8 +546,8 @@ public:
             seen[c.id[i]] = true;
             m_store.id[i] = static_cast<std::uint32_t>(c.id[i]);
             m_store.index_of_id[c.id[i]] = static_cast<std::uint32_t>(i);
-            m_store.x[i] = static_cast<Real>(c.x[i]);
-            m_store.y[i] = static_cast<Real>(c.y[i]);
+            m_store.x[i] = static_cast<Pos>(c.x[i]);
+            m_store.y[i] = static_cast<Pos>(c.y[i]);
             m_store.dx[i] = static_cast<Real>(c.dx[i]);
             m_store.dy[i] = static_cast<Real>(c.dy[i]);
             if (m_has_accel) {
@@ -569,7 +581,7 @@ private:
     double accelX(std::size_t i) const { return (m_has_accel ? double(m_store.ax[i]) : 0.0) + gravityX(); }
     double accelY(std::size_t i) const { return (m_has_accel ? double(m_store.ay[i]) : 0.0) + gravityY(); }
     /// The step-centred velocity v_n reported to observers, from whatever the state form keeps.
-    double stepVelocity(Real x, Real s, double a) const {
+    double stepVelocity(double x, Real s, double a) const {
         switch (m_form) {
         case Form::Displacement:
         case Form::Extrapolated: return double(s) * (1.0 / m_dt) + a * (0.5 * m_dt);
@@ -696,7 +708,8 @@ private:
                                           "position Verlet, displacement form, extrapolated dashpot velocity",
                                           "symplectic Euler (x, v)", "velocity Verlet (x, v)"};
             std::string line = "integrate   " + std::string(forms[static_cast<int>(m_form)]) + ", " +
-                               std::string(sizeof(Real) == 4 ? "float32" : "float64");
+                               std::string(kMixed ? "mixed (float64 positions, float32 otherwise)"
+                                                  : sizeof(Real) == 4 ? "float32" : "float64");
             if (s.gravity.enabled)
                 line += "; gravity [" + num(s.gravity.acceleration[0]) + ", " + num(s.gravity.acceleration[1]) + "]";
             if (s.velocity_threshold.enabled) line += "; velocity threshold " + num(s.velocity_threshold.min_speed);
@@ -769,7 +782,7 @@ private:
         auto run = [&](auto has_accel, auto threshold) {
             phaseExecutor().parallelFor(chunks, [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
-                m_chunk_ok[chunk] = integrateRange<Real, decltype(has_accel)::value, decltype(threshold)::value>(
+                m_chunk_ok[chunk] = integrateRange<Real, Pos, decltype(has_accel)::value, decltype(threshold)::value>(
                     p.x.data(), p.y.data(), p.dx.data(), p.dy.data(), p.ax.data(), p.ay.data(), begin, end, dt2, gx, gy,
                     min_step, bounds);
             });
@@ -954,8 +967,14 @@ private:
             });
             array.swap(alt);
         };
-        for (auto* array : {&m_store.x, &m_store.y, &m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass, &m_vx,
-                            &m_vy, &m_pax, &m_pay})
+        if constexpr (kMixed) {
+            gather(m_store.x, m_alt_pos);
+            gather(m_store.y, m_alt_pos);
+        } else {
+            gather(m_store.x, m_alt_real);
+            gather(m_store.y, m_alt_real);
+        }
+        for (auto* array : {&m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass, &m_vx, &m_vy, &m_pax, &m_pay})
             if (array->size() == n) gather(*array, m_alt_real);
         gather(m_store.id, m_alt_index);
         phaseExecutor().parallelFor(chunks, [&](int chunk) {
@@ -987,8 +1006,8 @@ private:
         auto& p = m_store;
         Real* ax = p.ax.data();
         Real* ay = p.ay.data();
-        const Real* x = p.x.data();
-        const Real* y = p.y.data();
+        const Pos* x = p.x.data();
+        const Pos* y = p.y.data();
         const DashpotSource v = dashpotSource();
         Real* vx = v.x;
         Real* vy = v.y;
@@ -1123,14 +1142,16 @@ private:
         const SpringDamper<Real> law{static_cast<Real>(m_scene.walls.stiffness), static_cast<Real>(m_scene.walls.damping),
                                      m_scene.walls.clamp};
         const DashpotSource source = dashpotSource();
-        const Real W = static_cast<Real>(m_scene.world_size[0]), H = static_cast<Real>(m_scene.world_size[1]);
+        const Pos W = static_cast<Pos>(m_scene.world_size[0]), H = static_cast<Pos>(m_scene.world_size[1]);
         const auto sides = m_scene.walls.sides;
         PairOverlap* deepest = m_wall_overlap.data();
         auto wall = [&](std::size_t i, Real& best) {
             const Real r = p.radius[i], im = p.inv_mass[i];
             const Real vx = source.x[i] * source.scale, vy = source.y[i] * source.scale;
             // v_n is the disk's velocity along the wall's inward normal.
-            const Real gaps[4] = {p.x[i], W - p.x[i], p.y[i], H - p.y[i]};
+            // Gaps in Pos, rounded once (mixed: exact distances to the far walls too).
+            const Real gaps[4] = {static_cast<Real>(p.x[i]), static_cast<Real>(W - p.x[i]), static_cast<Real>(p.y[i]),
+                                  static_cast<Real>(H - p.y[i])};
             if (sides[0] && gaps[0] < r) p.ax[i] += law.force(r - gaps[0], vx) * im;
             if (sides[1] && gaps[1] < r) p.ax[i] -= law.force(r - gaps[1], -vx) * im;
             if (sides[2] && gaps[2] < r) p.ay[i] += law.force(r - gaps[2], vy) * im;
@@ -1281,11 +1302,11 @@ private:
     void attractor() {
         auto& p = m_store;
         const auto target = attractorPosition(time());
-        const Real px = static_cast<Real>(target[0]), py = static_cast<Real>(target[1]);
+        const Pos px = static_cast<Pos>(target[0]), py = static_cast<Pos>(target[1]);
         const Real r2 = static_cast<Real>(m_scene.attractor.radius * m_scene.attractor.radius);
         const Real strength = static_cast<Real>(m_scene.attractor.strength);
         perParticle([&](std::size_t i) {
-            const Real rx = px - p.x[i], ry = py - p.y[i];
+            const Real rx = static_cast<Real>(px - p.x[i]), ry = static_cast<Real>(py - p.y[i]);
             if (rx * rx + ry * ry < r2) {
                 p.ax[i] += strength * rx;
                 p.ay[i] += strength * ry;
@@ -1308,9 +1329,10 @@ private:
     std::vector<Stage> m_pipeline;
     bool m_has_grid = false;
     bool m_has_accel = false;
-    ParticleStore<Real> m_store;
+    ParticleStore<Real, Pos> m_store;
     HashGrid m_grid;
     std::vector<Real> m_alt_real;
+    std::vector<Pos> m_alt_pos; // mixed only: the positions' reorder buffer
     std::vector<std::uint32_t> m_alt_index;
     std::vector<char> m_chunk_ok; // per-task condition records, checked after the phase
     PhaseTimes m_times;
@@ -1361,6 +1383,12 @@ std::unique_ptr<Simulation> Simulation::create(const Scene& scene, Executor& exe
                                                std::vector<std::string>* warnings) {
     if (scene.time.precision == Precision::Float64)
         return std::make_unique<detail::Engine<double>>(scene, executor, options, warnings);
+    if (scene.time.precision == Precision::Mixed) {
+        if (scene.numerics.state == StateForm::Absolute)
+            throw ConfigError(scene.source + ": numerics.state = \"absolute\" needs time.precision = \"float32\" or "
+                              "\"float64\" (\"mixed\" keeps only x in float64, not x_prev)");
+        return std::make_unique<detail::Engine<float, double>>(scene, executor, options, warnings);
+    }
     return std::make_unique<detail::Engine<float>>(scene, executor, options, warnings);
 }
 

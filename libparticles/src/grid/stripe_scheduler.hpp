@@ -36,9 +36,10 @@ void runStriped(Executor& executor, int stripes, F&& stripe_task) {
 }
 
 /// Calls visit(i, j, rx, ry, d2, S) for every pair of stripe s that touches (d2 < S², with
-/// r = (rx, ry) from i to j and S = r_i + r_j), each pair once.
-template <class Real, class Visit>
-void forEachTouchingPairInStripe(const HashGrid& grid, int s, const Real* x, const Real* y, const Real* radius,
+/// r = (rx, ry) from i to j and S = r_i + r_j), each pair once. Positions of type Pos (double
+/// under precision "mixed"): r is their difference, rounded once to Real.
+template <class Real, class Pos, class Visit>
+void forEachTouchingPairInStripe(const HashGrid& grid, int s, const Pos* x, const Pos* y, const Real* radius,
                                  Visit&& visit) {
     const int nu = grid.nu(), nv = grid.nv();
     const std::uint32_t* start = grid.cellStart();
@@ -47,10 +48,10 @@ void forEachTouchingPairInStripe(const HashGrid& grid, int s, const Real* x, con
 #ifdef PARTICLES_VALIDATE
     const std::uint32_t write_end = start[static_cast<std::size_t>(std::min(col_end + 1, nu)) * nv];
 #endif
-    auto pairs = [&](std::uint32_t i, Real xi, Real yi, Real ri, std::uint32_t b0, std::uint32_t b1) {
+    auto pairs = [&](std::uint32_t i, Pos xi, Pos yi, Real ri, std::uint32_t b0, std::uint32_t b1) {
         for (std::uint32_t b = b0; b < b1; ++b) {
             const std::uint32_t j = items[b];
-            const Real rx = x[j] - xi, ry = y[j] - yi;
+            const Real rx = static_cast<Real>(x[j] - xi), ry = static_cast<Real>(y[j] - yi);
             const Real d2 = rx * rx + ry * ry;
             const Real S = ri + radius[j];
             if (d2 < S * S) visit(i, j, rx, ry, d2, S);
@@ -80,7 +81,8 @@ void forEachTouchingPairInStripe(const HashGrid& grid, int s, const Real* x, con
             }
             for (std::uint32_t a = a0; a < a1; ++a) {
                 const std::uint32_t i = items[a];
-                const Real xi = x[i], yi = y[i], ri = radius[i];
+                const Pos xi = x[i], yi = y[i];
+                const Real ri = radius[i];
                 pairs(i, xi, yi, ri, a + 1, same_end);
                 pairs(i, xi, yi, ri, next0, next1);
             }

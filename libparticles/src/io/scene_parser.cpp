@@ -269,7 +269,7 @@ const std::vector<std::string_view>& keysOfTable(std::string_view table) {
 }
 
 const std::vector<std::string_view> kSpawnNames = {"lattice", "hex", "random", "list", "file"};
-const std::vector<std::string_view> kPrecisionNames = {"float32", "float64"};
+const std::vector<std::string_view> kPrecisionNames = {"float32", "float64", "mixed"};
 // In the order of the enums in scene.hpp.
 const std::vector<std::string_view> kStateNames = {"displacement", "absolute"};
 const std::vector<std::string_view> kDashpotNames = {"lagged", "extrapolated"};
@@ -825,10 +825,10 @@ void Parser::readTime(const toml::table& root, Scene& scene) const {
         }
     }
     if (const toml::node* n = t.get("steps")) time.steps = integer(*n, t.path("steps"), 0);
-    if (const toml::node* n = t.get("precision"))
-        time.precision = choice(*n, t.path("precision"), kPrecisionNames) == "float64"
-                             ? Precision::Float64
-                             : Precision::Float32;
+    if (const toml::node* n = t.get("precision")) {
+        const std::string_view name = choice(*n, t.path("precision"), kPrecisionNames);
+        time.precision = name == "float64" ? Precision::Float64 : name == "mixed" ? Precision::Mixed : Precision::Float32;
+    }
 }
 
 void Parser::readParticles(const toml::table& root, Scene& scene) const {
@@ -1060,6 +1060,11 @@ void Parser::readNumerics(const toml::table& root, Scene& scene) const {
                 fail(t.get("dashpot_velocity"), t.path("dashpot_velocity"),
                      "\"extrapolated\" needs integrator = \"position_verlet\"");
         }
+        // The absolute form keeps x_prev in the state arrays, which "mixed" holds in float32.
+        if (m.state == StateForm::Absolute && scene.time.precision == Precision::Mixed)
+            fail(t.get("state"), t.path("state"),
+                 "\"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\" keeps only x in float64, "
+                 "not x_prev)");
         // An impulse changes the velocity the dashpots see; the extrapolated one is derived from
         // d and a_prev, so the change would be lost.
         if (m.response == CollisionResponse::Impulse && m.dashpot_velocity == DashpotVelocity::Extrapolated)

@@ -9,6 +9,7 @@
 // Reported velocity (step-centred, as velocity Verlet's): v_n = d_n/dt + ½·a_n·dt.
 // The dashpot and drag see the lagged velocity d_n/dt (NUMERICS.md §2.4: first order in e).
 
+#include <type_traits>
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -24,12 +25,13 @@ struct IntegrateBounds {
 /// Integrates slots [begin, end). With HasAccel, consumes and zeroes ax, ay (the force phase
 /// that follows accumulates into them). With Threshold, a disk whose step is shorter than
 /// `min_step` (= min_speed·dt) does not move. Returns true when every position is finite and inside
-/// the world.
-template <class Real, bool HasAccel, bool Threshold>
-bool integrateRange(Real* x, Real* y, Real* dx, Real* dy, Real* ax, Real* ay, std::size_t begin, std::size_t end,
+/// the world. Positions are of type Pos (double under precision "mixed"), the rest Real.
+template <class Real, class Pos, bool HasAccel, bool Threshold>
+bool integrateRange(Pos* x, Pos* y, Real* dx, Real* dy, Real* ax, Real* ay, std::size_t begin, std::size_t end,
                     Real dt2, Real gx, Real gy, Real min_step, IntegrateBounds bounds) {
     const Eigen::Index n = static_cast<Eigen::Index>(end - begin);
-    ArrayMap<Real> X(x + begin, n), Y(y + begin, n), DX(dx + begin, n), DY(dy + begin, n);
+    ArrayMap<Pos> X(x + begin, n), Y(y + begin, n);
+    ArrayMap<Real> DX(dx + begin, n), DY(dy + begin, n);
     if constexpr (HasAccel) {
         ArrayMap<Real> AX(ax + begin, n), AY(ay + begin, n);
         DX += (AX + gx) * dt2;
@@ -45,11 +47,16 @@ bool integrateRange(Real* x, Real* y, Real* dx, Real* dy, Real* ax, Real* ay, st
         DX = still.select(Real(0), DX);
         DY = still.select(Real(0), DY);
     }
-    X += DX;
-    Y += DY;
+    if constexpr (std::is_same_v<Pos, Real>) {
+        X += DX;
+        Y += DY;
+    } else {
+        X += DX.template cast<Pos>();
+        Y += DY.template cast<Pos>();
+    }
     // NaN compares false, so a non-finite position fails this test too.
-    const Real w = static_cast<Real>(bounds.width), h = static_cast<Real>(bounds.height);
-    return ((X >= Real(0)) && (X <= w) && (Y >= Real(0)) && (Y <= h)).all();
+    const Pos w = static_cast<Pos>(bounds.width), h = static_cast<Pos>(bounds.height);
+    return ((X >= Pos(0)) && (X <= w) && (Y >= Pos(0)) && (Y <= h)).all();
 }
 
 } // namespace particles::detail

@@ -1034,7 +1034,8 @@ TEST_F(H5mdTest, H5dumpReadsTheFile) {
 }
 
 TEST_F(H5mdTest, H5pyCheckAcceptsTheLayout) {
-    const fs::path script = fs::path(PARTICLES_TEST_DATA_DIR) / ".." / ".." / "scripts" / "check_h5md.py";
+    // Lexically (tests/data need not exist): <root>/tests/data -> <root>/scripts/check_h5md.py.
+    const fs::path script = fs::path(PARTICLES_TEST_DATA_DIR).parent_path().parent_path() / "scripts" / "check_h5md.py";
     if (!fs::exists("/usr/bin/python3") || !fs::exists(script)) GTEST_SKIP() << "no python3 or script";
     if (std::system("/usr/bin/python3 -c 'import h5py' > /dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
     const std::string path = file("h5py.h5");

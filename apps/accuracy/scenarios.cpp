@@ -175,7 +175,7 @@ public:
         if (m_wall)
             return {"float32", "float64", "float32_absolute", "float32_extrapolated", "float64_extrapolated",
                     "float32_clamp", "float64_clamp", "velocity_verlet", "symplectic_euler"};
-        return {"float32",          "float64",           "float32_absolute",     "float32_extrapolated",
+        return {"float32",          "float64",           "float32_mixed",        "float32_absolute",     "float32_extrapolated",
                 "float64_extrapolated", "float32_rsqrt",  "float32_rsqrt_cf",     "float32_rsqrt_newton",
                 "float32_impulse",  "float32_clamp",     "float64_clamp",        "velocity_verlet",
                 "symplectic_euler", "rk4_standalone"};
@@ -400,8 +400,8 @@ public:
         return {5, 10, 20, 50, 100, 200, 500};
     }
     std::vector<std::string> variants(bool) const override {
-        return {"float32",         "float64",          "float32_absolute", "float32_rsqrt", "float32_rsqrt_cf",
-                "float32_rsqrt_newton", "float32_impulse", "velocity_verlet", "symplectic_euler"};
+        return {"float32",         "float64",          "float32_mixed",    "float32_absolute", "float32_rsqrt",
+                "float32_rsqrt_cf", "float32_rsqrt_newton", "float32_impulse", "velocity_verlet", "symplectic_euler"};
     }
     std::size_t particles() const override { return m_positions.size(); }
     double contactTime() const override { return pairContactTime(0.0); }
@@ -499,8 +499,8 @@ public:
         return {5, 10, 20, 50, 100};
     }
     std::vector<std::string> variants(bool) const override {
-        return {"float32", "float64", "float32_absolute", "float32_extrapolated", "float32_rsqrt", "float32_rsqrt_cf",
-                "float32_rsqrt_newton", "float32_impulse"};
+        return {"float32", "float64", "float32_mixed", "float32_absolute", "float32_extrapolated", "float32_rsqrt",
+                "float32_rsqrt_cf", "float32_rsqrt_newton", "float32_impulse"};
     }
     std::size_t particles() const override { return m_positions.size(); }
     double contactTime() const override { return pairContactTime(m_zeta); }
@@ -636,8 +636,8 @@ public:
         return {5, 10, 20, 50, 100, 200};
     }
     std::vector<std::string> variants(bool) const override {
-        return {"float32", "float64", "float32_absolute", "float32_extrapolated", "float32_rsqrt", "float32_rsqrt_cf",
-                "float32_impulse"};
+        return {"float32", "float64", "float32_mixed", "float32_absolute", "float32_extrapolated", "float32_rsqrt",
+                "float32_rsqrt_cf", "float32_impulse"};
     }
     std::size_t particles() const override { return m_positions.size(); }
     double contactTime() const override { return pairContactTime(0.2); }

@@ -20,6 +20,8 @@ std::vector<Variant> makeCatalogue() {
     return {
         {"float32", {}, K::Compare, false, "", "the engine's default: float32, displacement form, lagged dashpot, exact sqrt, force"},
         {"float64", {f64}, K::Compare, false, "", "float64 throughout"},
+        {"float32_mixed", {"time.precision=mixed"}, K::Compare, false, "",
+         "precision mixed: float64 positions, float32 for everything else"},
         {"float32_absolute", {"numerics.state=absolute"}, K::Compare, false, "",
          "float32 with absolute previous positions (the seed's form)"},
         {"float32_extrapolated", {"numerics.dashpot_velocity=extrapolated"}, K::Compare, false, "",

@@ -3,23 +3,25 @@
 # steps from the settled state, for each backend at 1 and 2 threads (or --threads LIST).
 # Also the gravity-only scene of 4 million disks beside a STREAM triad.
 #
-#   perf/run_dense_pile.sh [BUILD_DIR] [--threads 1,2] [--repeats 5]
+#   perf/run_dense_pile.sh [BUILD_DIR] [--threads 1,2] [--repeats 5] [--machine NAME]
 #
 # The settled state is made once with `particles run` and cached in BUILD_DIR/perf/:
 #   1. the fall: dense_pile.toml for 60,000 steps (8.4 s of simulated time);
 #   2. drag 2/s then 5/s for 15,000 + 20,000 steps: the frictionless pile sloshes for a long time
 #      otherwise (only the normal dashpot damps it).
-# Results go to perf/results/<host>/ as CSV, with this command line.
+# Results go to perf/results/NAME/ (default <host>_<cores>cores) as CSV, with this command line.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$root/build/release}" && pwd)
 [ $# -gt 0 ] && shift
 threads=1,2
 repeats=5
+machine=
 while [ $# -gt 0 ]; do
   case "$1" in
     --threads) threads=$2; shift 2 ;;
     --repeats) repeats=$2; shift 2 ;;
+    --machine) machine=$2; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -45,11 +47,11 @@ phase "$cache/dense_pile_settled.h5" "$scenes/dense_pile_settled.toml" --set par
 
 host=$(hostname -s 2>/dev/null || echo machine)
 cores=$(nproc)
-out=$root/perf/results/${host}_${cores}cores
+out=$root/perf/results/${machine:-${host}_${cores}cores}
 mkdir -p "$out"
 {
   echo "# $(date -u +%Y-%m-%dT%H:%MZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //') ($cores cores)"
-  echo "# perf/run_dense_pile.sh --threads $threads --repeats $repeats"
+  echo "# perf/run_dense_pile.sh --threads $threads --repeats $repeats${machine:+ --machine $machine}"
 } > "$out/README.txt"
 
 echo "== dense_pile (settled), 2000 steps" | tee -a "$out/README.txt"

@@ -15,7 +15,7 @@
 //                               dt float64, box float64[2]  (scalar datasets: the scene text may
 //                               exceed the 64 KiB that an attribute can hold)
 //   /checkpoint/slot0, slot1    two copies of the exact state, written alternately, each with
-//                               @step int64, @time, @dt float64, @precision_bits int32;
+//                               @step int64, @time, @dt float64, @precision_bits int32
 //                               (32, 64, or 3264 for "mixed": float64 x, y, float32 the rest);
 //                               id int64[N] and x, y, dx, dy, ax, ay, radius, inv_mass float64[N]
 //                               in the engine's memory order (contiguous, allocated at creation)

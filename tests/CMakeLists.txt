@@ -9,6 +9,7 @@ set(PARTICLES_TEST_ENV "OMP_WAIT_POLICY=passive")
 
 add_executable(core_tests
   support/test_main.cpp
+  support/fp_traps_test.cpp
   io/scene_parser_test.cpp
   core/determinism_test.cpp
   core/spawn_test.cpp

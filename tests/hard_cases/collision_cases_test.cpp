@@ -335,7 +335,7 @@ TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConve
                     ASSERT_TRUE(ext.ended);
                     worst_extrapolated = std::max(worst_extrapolated, rel(ext.e, e_ref));
                     if (clamp) pulled |= ext.negative_force;
-                    // Fine dt: the same scene with dt = t_c/400.
+                    // Fine dt: the same scene with dt = t_c/2000.
                     Scene fine = pairScene(p, 1.0);
                     fine.time.dt_auto = false;
                     fine.time.dt = contactTime(zeta, omega0) / 2000.0;

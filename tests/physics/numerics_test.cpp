@@ -305,6 +305,21 @@ TEST(NumericsScene, ConflictingOptionsAreRefusedWithTheKey) {
     EXPECT_EQ(back.relax.max_overlap, 0.02);
 }
 
+TEST(NumericsScene, MixedPrecisionRefusesTheAbsoluteFormAlsoForASceneBuiltInCode) {
+    // The parser refuses it with the key; a Scene assembled in code meets the same rule at create().
+    Scene s = parseScene(pairScene(0.2, 1e-4, 0.0, "mixed"), "s.toml");
+    s.numerics.state = StateForm::Absolute;
+    auto executor = makeExecutor("serial", 1);
+    try {
+        (void)Simulation::create(s, *executor, {});
+        FAIL() << "accepted";
+    } catch (const ConfigError& e) {
+        EXPECT_EQ(std::string(e.what()), "s.toml: numerics.state: " + stateConflict(Precision::Mixed, StateForm::Absolute));
+    }
+    EXPECT_TRUE(stateConflict(Precision::Float32, StateForm::Absolute).empty());
+    EXPECT_TRUE(stateConflict(Precision::Mixed, StateForm::Displacement).empty());
+}
+
 // ------------------------------------------------------------------------------------------------
 // Time-corrected dt change (H12)
 

@@ -201,6 +201,10 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
 /// means "automatic" (particles.spacing = 0, a file group's count = 0) are written as absent.
 std::string sceneToToml(const Scene& scene);
 
+/// Why numerics.state cannot run in this precision ("" when it can). One rule for the parser,
+/// which names the file, line and key, and for Simulation::create, which gets Scenes built in code.
+std::string stateConflict(Precision precision, StateForm state);
+
 const char* toString(SpawnKind kind);
 const char* toString(Precision precision);
 const char* toString(StateForm state);

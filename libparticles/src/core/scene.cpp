@@ -39,6 +39,14 @@ const char* toString(Precision precision) {
 }
 
 const char* toString(StateForm state) { return state == StateForm::Absolute ? "absolute" : "displacement"; }
+
+std::string stateConflict(Precision precision, StateForm state) {
+    // The absolute form keeps x_prev in the state arrays, which "mixed" holds in float32.
+    if (state == StateForm::Absolute && precision == Precision::Mixed)
+        return "\"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\" keeps only x in float64, "
+               "not x_prev)";
+    return {};
+}
 const char* toString(DashpotVelocity velocity) {
     return velocity == DashpotVelocity::Extrapolated ? "extrapolated" : "lagged";
 }

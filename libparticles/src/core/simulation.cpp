@@ -1383,12 +1383,10 @@ std::unique_ptr<Simulation> Simulation::create(const Scene& scene, Executor& exe
                                                std::vector<std::string>* warnings) {
     if (scene.time.precision == Precision::Float64)
         return std::make_unique<detail::Engine<double>>(scene, executor, options, warnings);
-    if (scene.time.precision == Precision::Mixed) {
-        if (scene.numerics.state == StateForm::Absolute)
-            throw ConfigError(scene.source + ": numerics.state = \"absolute\" needs time.precision = \"float32\" or "
-                              "\"float64\" (\"mixed\" keeps only x in float64, not x_prev)");
+    if (const std::string why = stateConflict(scene.time.precision, scene.numerics.state); !why.empty())
+        throw ConfigError(scene.source + ": numerics.state: " + why);
+    if (scene.time.precision == Precision::Mixed)
         return std::make_unique<detail::Engine<float, double>>(scene, executor, options, warnings);
-    }
     return std::make_unique<detail::Engine<float>>(scene, executor, options, warnings);
 }
 

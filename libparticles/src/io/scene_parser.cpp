@@ -1060,11 +1060,8 @@ void Parser::readNumerics(const toml::table& root, Scene& scene) const {
                 fail(t.get("dashpot_velocity"), t.path("dashpot_velocity"),
                      "\"extrapolated\" needs integrator = \"position_verlet\"");
         }
-        // The absolute form keeps x_prev in the state arrays, which "mixed" holds in float32.
-        if (m.state == StateForm::Absolute && scene.time.precision == Precision::Mixed)
-            fail(t.get("state"), t.path("state"),
-                 "\"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\" keeps only x in float64, "
-                 "not x_prev)");
+        if (const std::string why = stateConflict(scene.time.precision, m.state); !why.empty())
+            fail(t.get("state"), t.path("state"), why);
         // An impulse changes the velocity the dashpots see; the extrapolated one is derived from
         // d and a_prev, so the change would be lost.
         if (m.response == CollisionResponse::Impulse && m.dashpot_velocity == DashpotVelocity::Extrapolated)

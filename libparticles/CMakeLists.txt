@@ -8,6 +8,23 @@ add_library(particles_core STATIC
   src/exec/serial.cpp
   src/grid/hash_grid.cpp
   src/io/scene_parser.cpp
+  src/io/scene/attractor_table.cpp
+  src/io/scene/contacts_table.cpp
+  src/io/scene/drag_table.cpp
+  src/io/scene/gravity_table.cpp
+  src/io/scene/key_suggestions.cpp
+  src/io/scene/numerics_table.cpp
+  src/io/scene/output_table.cpp
+  src/io/scene/particles_table.cpp
+  src/io/scene/relax_table.cpp
+  src/io/scene/render_table.cpp
+  src/io/scene/scene_tables.cpp
+  src/io/scene/table_reader.cpp
+  src/io/scene/time_table.cpp
+  src/io/scene/toml_writer.cpp
+  src/io/scene/velocity_threshold_table.cpp
+  src/io/scene/walls_table.cpp
+  src/io/scene/world_table.cpp
 )
 add_library(particles::core ALIAS particles_core)
 target_include_directories(particles_core

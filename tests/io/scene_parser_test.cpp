@@ -8,11 +8,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace particles {
@@ -448,6 +451,56 @@ TEST(SceneToToml, RoundTripKeepsAwkwardDoublesBitForBit) {
     EXPECT_THAT(text, HasSubstr("acceleration = [-0.0, -9.80665]\n"));
 }
 
+/// The repository's root (tests/data is PARTICLES_TEST_DATA_DIR).
+std::filesystem::path sourceRoot() {
+    return std::filesystem::path(PARTICLES_TEST_DATA_DIR).parent_path().parent_path();
+}
+
+// The whole text, byte for byte: every table's writer, in the registry's order (scene/
+// scene_tables.cpp), with the spellings of numbers, strings and lists. [relax] comes from --set.
+TEST(SceneToToml, FullSceneTextIsExact) {
+    const Scene s = parseScene(kFull, "full.toml", {"relax.max_speed=2"}, "/data/scenes");
+    std::ifstream golden(sourceRoot() / "tests/io/golden/full_scene_resolved.toml", std::ios::binary);
+    ASSERT_TRUE(golden) << "tests/io/golden/full_scene_resolved.toml";
+    const std::string expected((std::istreambuf_iterator<char>(golden)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(sceneToToml(s), expected);
+}
+
+/// Every scene file the project ships (apps/, perf/, tests/…/scenes/).
+std::vector<std::filesystem::path> committedScenes() {
+    const std::filesystem::path root = sourceRoot();
+    std::vector<std::filesystem::path> scenes;
+    for (const char* dir : {"apps/scenes", "perf/scenes", "tests/hard_cases/scenes"})
+        for (const auto& entry : std::filesystem::directory_iterator(root / dir))
+            if (entry.path().extension() == ".toml") scenes.push_back(entry.path());
+    std::sort(scenes.begin(), scenes.end());
+    return scenes;
+}
+
+TEST(SceneToToml, EveryCommittedSceneIsAFixedPoint) {
+    const auto scenes = committedScenes();
+    EXPECT_GE(scenes.size(), 20u);
+    for (const auto& path : scenes) {
+        SCOPED_TRACE(path.string());
+        if (path.filename() == "h04_outside.toml") { // H4: a disk outside the world, refused
+            EXPECT_THROW((void)loadScene(path.string()), ConfigError);
+            continue;
+        }
+        Scene s;
+        try {
+            s = loadScene(path.string());
+        } catch (const ConfigError& e) {
+            ADD_FAILURE() << e.what();
+            continue;
+        }
+        const std::string text = sceneToToml(s);
+        const Scene back = parseScene(text, "resolved.toml");
+        expectSameScene(s, back);
+        const std::string again = sceneToToml(back);
+        EXPECT_EQ(text.substr(text.find('\n')), again.substr(again.find('\n')));
+    }
+}
+
 TEST(SceneToToml, RoundTripOfStringsWithAwkwardCharacters) {
     Scene s = parseScene(kMinimal, "min.toml");
     s.output.trajectory = "dir with spaces/\"quoted\" \\ tab\there\nnewline 'single' ünïcödé.h5";
@@ -637,6 +690,37 @@ INSTANTIATE_TEST_SUITE_P(BrokenScenes, SceneParserErrors, ::testing::ValuesIn(kB
                          [](const ::testing::TestParamInfo<BadScene>& info) {
                              return std::string(info.param.name);
                          });
+
+// The hints look through the registry of tables: a key of any table, written in the wrong one,
+// names its home; a [[particles]] key never does (it would say [particles]), except at the top.
+TEST(SceneParser, MisplacedKeyNamesItsHomeForEveryTable) {
+    const std::pair<const char*, const char*> homes[] = {
+        {"size", "[world]"},
+        {"precision", "[time]"},
+        {"acceleration", "[gravity]"},
+        {"overlap_warning", "[contacts]"},
+        {"sides", "[walls]"},
+        {"strength", "[attractor]"},
+        {"radius", "[attractor]"},
+        {"min_speed", "[velocity_threshold]"},
+        {"integrator", "[numerics]"},
+        {"max_steps", "[relax]"},
+        {"trajectory", "[output]"},
+        {"overlays", "[render]"},
+        {"every", "[output] or [render]"},
+    };
+    for (const auto& [key, home] : homes)
+        EXPECT_EQ(configError(withGroup("[drag]\ncoefficient = 0.1\n" + std::string(key) + " = 1\n")),
+                  "bad.toml:7: drag." + std::string(key) + ": unknown key; it belongs in " + home)
+            << key;
+    EXPECT_EQ(configError(withGroup("[drag]\ncoefficient = 0.1\nspacing = 1\n")),
+              "bad.toml:7: drag.spacing: unknown key (expected one of: coefficient)");
+    EXPECT_EQ(configError("radius = 1\n" + withGroup("")),
+              "bad.toml:1: radius: unknown top-level key; did you mean 'particles.radius'?");
+    EXPECT_EQ(configError(withWorld("[particles]\ncount = 1\n")),
+              "bad.toml:3: particles: expected an array of tables ([[particles]], double brackets), "
+              "got a table");
+}
 
 TEST(SceneParser, ErrorMessageHasTheDocumentedShapeExactly) {
     EXPECT_EQ(configError(withGroup("[contacts]\nstiffnes = 1e5\n")),

@@ -1,6 +1,8 @@
 #pragma once
-/// Internals of the scene parser (io/scene_parser.cpp), exposed for its tests and for other
-/// front ends that want the same "did you mean" (the command line's option and subcommand names).
+/// Internals of the scene parser (io/scene_parser.cpp and the tables in io/scene/), exposed for
+/// its tests and for other front ends that want the same "did you mean" (the command line's option
+/// and subcommand names). editDistance() and closestName() are defined in
+/// scene/key_suggestions.cpp, formatTomlFloat() and quoteTomlString() in scene/toml_writer.cpp.
 ///
 /// The parser itself is `particles::parseScene()` / `loadScene()` / `sceneToToml()` in
 /// include/particles/scene.hpp; nothing here is part of the public API.

@@ -53,15 +53,15 @@ void printSummary(const Simulation& sim, const Executor& executor, std::int64_t 
     fmt::print("particles run: {} particles, {} steps to step {} (t = {:.6g} s), dt = {:.4g} s, {} x {} threads\n",
                sim.particleCount(), steps, sim.step(), sim.time(), sim.dt(), executor.name(), executor.concurrency());
     fmt::print("wall time {:.3f} s, {:.4g} particle-steps/s\n", wall, wall > 0 ? particle_steps / wall : 0.0);
-    const double other = std::max(0.0, wall - (t.grid + t.contacts + t.walls + t.integrate + t.effects + output_s));
-    const struct {
-        const char* name;
-        double seconds;
-    } rows[] = {{"grid/sort", t.grid},  {"contacts", t.contacts}, {"walls", t.walls},  {"integrate", t.integrate},
-                {"effects", t.effects}, {"output", output_s},     {"other", other}};
+    // One row per stage of the pipeline, in step order, named as the engine names them.
+    const double other = std::max(0.0, wall - (t.sum() + output_s));
+    std::vector<std::pair<std::string, double>> rows;
+    for (const auto& phase : t.phases) rows.emplace_back(phase.name == "grid" ? "grid/sort" : phase.name, phase.seconds);
+    rows.emplace_back("output", output_s);
+    rows.emplace_back("other", other);
     fmt::print("{:<10} {:>10} {:>7}\n", "phase", "seconds", "%");
-    for (const auto& row : rows)
-        fmt::print("{:<10} {:>10.4f} {:>6.1f}%\n", row.name, row.seconds, wall > 0 ? 100.0 * row.seconds / wall : 0.0);
+    for (const auto& [name, seconds] : rows)
+        fmt::print("{:<10} {:>10.4f} {:>6.1f}%\n", name, seconds, wall > 0 ? 100.0 * seconds / wall : 0.0);
     const Observables o = sim.observables();
     fmt::print("final: kinetic energy {:.6g} J, total energy {:.6g} J, max overlap {:.4g} m, {} contacts\n",
                o.kinetic_energy, o.total_energy, o.max_overlap, o.contact_count);

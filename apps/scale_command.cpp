@@ -76,12 +76,15 @@ void printBreakdown(const Measurement& m) {
                "(colour barrier: the time each waited)\n",
                m.backend, m.threads, m.threads == 1 ? "" : "s", m.oversubscribed() ? " (oversubscribed)" : "", slots,
                slots == 1 ? "" : "s");
-    fmt::print("  {:<16} {:>9} {:>8} {:>9} {:>9} {:>9}\n", "phase", "wall", "%total", "min", "avg", "max");
+    // One row per stage the run has (a new effect by its own name), in phaseRows() order.
+    std::size_t width = 16;
+    for (const PhaseRow& r : b.rows) width = std::max(width, r.name.size());
+    fmt::print("  {:<{}} {:>9} {:>8} {:>9} {:>9} {:>9}\n", "phase", width, "wall", "%total", "min", "avg", "max");
     for (const PhaseRow& r : b.rows) {
-        fmt::print("  {:<16} {:>9.4f} {:>7.1f}% {:>9.4f} {:>9.4f} {:>9.4f}\n", r.name, 1e3 * r.wall,
+        fmt::print("  {:<{}} {:>9.4f} {:>7.1f}% {:>9.4f} {:>9.4f} {:>9.4f}\n", r.name, width, 1e3 * r.wall,
                    b.total > 0 ? 100.0 * r.wall / b.total : 0.0, 1e3 * r.min, 1e3 * r.avg, 1e3 * r.max);
     }
-    fmt::print("  {:<16} {:>9.4f} {:>7.1f}%\n", "total", 1e3 * b.total, 100.0);
+    fmt::print("  {:<{}} {:>9.4f} {:>7.1f}%\n", "total", width, 1e3 * b.total, 100.0);
     if (m.grid.stripes > 0)
         fmt::print("  stripes per colour: {} even, {} odd; work per stripe max/mean {:.3f} (even), {:.3f} (odd), from each "
                    "stripe's shortest run {:.3f}, {:.3f}; contact work per thread max/mean {:.3f}\n",
@@ -108,8 +111,8 @@ void printPrediction(const CostModel& model, const std::vector<Prediction>& pred
     fmt::print("  {:>7} {:>10} {:>10} {:>8} {:>10} {:>9} {:>9} {:>9} {:>10} {:>8} {:>7}\n", "threads", "ms/step", "bound",
                "speedup", "efficiency", "contacts", "barrier", "rest", "measured", "error", "work x");
     for (const auto& p : predictions) {
-        const double contacts = p.phase_seconds[1] + p.phase_seconds[2];
-        const double barrier = p.phase_seconds[3];
+        const double contacts = p.phase(kRowContactsEven) + p.phase(kRowContactsOdd);
+        const double barrier = p.phase(kRowBarrier);
         const double rest = p.seconds - contacts - barrier;
         std::string meas, error, work;
         if (const auto it = measured.find(p.threads); it != measured.end()) {
@@ -308,8 +311,11 @@ int scaleCommand(const ScaleArgs& args) {
     context.weak = args.weak;
     context.repeats = args.repeat;
     context.machine = machine;
+    // The CSV's phase columns: today's stages always, then one group per further stage of these runs
+    // (the predictions' rows come from the same runs' stages).
+    const std::vector<std::string> extra_rows = csvExtraRows(results);
     std::vector<std::vector<std::string>> rows;
-    for (const auto& m : results) rows.push_back(csvMeasuredRow(context, m, results[reference[m.backend]]));
+    for (const auto& m : results) rows.push_back(csvMeasuredRow(context, m, results[reference[m.backend]], extra_rows));
 
     if (args.predict_given) {
         for (const auto& backend : backends) {
@@ -330,7 +336,7 @@ int scaleCommand(const ScaleArgs& args) {
             std::vector<Prediction> predictions;
             for (int p : ps) {
                 predictions.push_back(predict(model, p, barriers, cores, args.weak));
-                rows.push_back(csvPredictedRow(context, model, predictions.back(), ref.particles, ref.grid));
+                rows.push_back(csvPredictedRow(context, model, predictions.back(), ref.particles, ref.grid, extra_rows));
             }
             printPrediction(model, predictions, measured, args.weak, cores, args.task_costs);
         }
@@ -349,7 +355,7 @@ int scaleCommand(const ScaleArgs& args) {
     if (!csv_path.empty()) {
         std::ofstream out(csv_path, std::ios::binary | std::ios::trunc);
         if (!out) throw IoError("-o " + csv_path + ": cannot write");
-        out << csvLine(csvColumns()) << '\n';
+        out << csvLine(csvColumns(extra_rows)) << '\n';
         for (const auto& row : rows) out << csvLine(row) << '\n';
         out.close();
         if (!out) throw IoError("-o " + csv_path + ": write failed");

@@ -1,10 +1,18 @@
 # particles::core — the engine. Links neither HDF5 nor OSMesa (DESIGN.md).
 add_library(particles_core STATIC
+  src/core/escape_report.cpp
   src/core/executor.cpp
+  src/core/overlap_monitor.cpp
+  src/core/pipeline.cpp
   src/core/scene.cpp
   src/core/simulation.cpp
   src/core/spawn.cpp
   src/core/time_step.cpp
+  src/effects/attractor.cpp
+  src/effects/contacts.cpp
+  src/effects/drag.cpp
+  src/effects/gravity.cpp
+  src/effects/walls.cpp
   src/exec/serial.cpp
   src/grid/hash_grid.cpp
   src/io/scene_parser.cpp

@@ -3,7 +3,7 @@
 # steps from the settled state, for each backend at 1 and 2 threads (or --threads LIST).
 # Also the gravity-only scene of 4 million disks beside a STREAM triad.
 #
-#   perf/run_dense_pile.sh [BUILD_DIR] [--threads 1,2] [--repeats 5] [--machine NAME]
+#   perf/run_dense_pile.sh [BUILD_DIR] [--threads 1,2] [--repeats 5] [--machine NAME] [--prepare-only]
 #
 # The settled state is made once with `particles run` and cached in BUILD_DIR/perf/:
 #   1. the fall: dense_pile.toml for 60,000 steps (8.4 s of simulated time);
@@ -17,11 +17,13 @@ build=$(cd "${1:-$root/build/release}" && pwd)
 threads=1,2
 repeats=5
 machine=
+prepare_only=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --threads) threads=$2; shift 2 ;;
     --repeats) repeats=$2; shift 2 ;;
     --machine) machine=$2; shift 2 ;;
+    --prepare-only) prepare_only=1; shift ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -44,6 +46,7 @@ phase "$cache/dense_pile_drag1.h5" "$scenes/dense_pile_settled.toml" --set parti
   --set drag.coefficient=2 --steps 15000 --every 5000
 phase "$cache/dense_pile_settled.h5" "$scenes/dense_pile_settled.toml" --set particles.file="$cache/dense_pile_drag1.h5" \
   --set drag.coefficient=5 --steps 20000 --every 5000
+[ "$prepare_only" = 1 ] && exit 0
 
 host=$(hostname -s 2>/dev/null || echo machine)
 cores=$(nproc)

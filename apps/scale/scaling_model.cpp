@@ -5,6 +5,7 @@
 #include <functional>
 #include <numeric>
 #include <queue>
+#include <set>
 
 #include <fmt/core.h>
 
@@ -179,18 +180,85 @@ const TaskRunProfile* findSite(const ExecutionProfile& profile, const std::strin
     return nullptr;
 }
 
-bool isEffect(const std::string& phase) { return phase == "drag" || phase == "attractor"; }
-
-/// Row index in Breakdown::rows of a parallel run site (colour barrier rows are separate).
-int rowOf(const std::string& phase, int index) {
-    if (phase == "grid") return 0;
-    if (phase == "contacts") return index == 0 ? 1 : 2;
-    if (phase == "walls") return 4;
-    if (phase == "integrate") return 5;
-    return 6; // drag, attractor
+/// Σ of the stage's entries (one per stage; a repeated name counts as PhaseTimes::sum() counts it).
+double stageSeconds(const PhaseTimes& t, const std::string& name) {
+    double s = 0.0;
+    for (const auto& p : t.phases)
+        if (p.name == name) s += p.seconds;
+    return s;
 }
 
-enum Row { kGrid, kContactsEven, kContactsOdd, kBarrier, kWalls, kIntegrate, kEffects, kOutput, kOther, kRows };
+std::string g(double v) { return fmt::format("{:.6g}", v); }
+
+const std::vector<std::string> kLeadColumns = {
+    "scene",          "mode",          "kind",           "backend",          "threads",
+    "concurrency",    "threads_seen",  "oversubscribed", "cores",            "growth",
+    "particles",      "world_w",       "world_h",        "cells_x",          "cells_y",
+    "stripes",        "stripes_even",  "stripes_odd",    "stripe_axis",      "steps",
+    "repeats",        "seconds_median", "seconds_min",   "seconds_max",      "ms_per_step",
+    "particle_steps_per_s", "speedup", "efficiency",     "stripe_imbalance_even", "stripe_imbalance_odd",
+    "stripe_imbalance_even_min", "stripe_imbalance_odd_min", "thread_imbalance", "work_ms", "serial_ms",
+    "bound_ms",       "barrier_threads", "task_costs"};
+const std::vector<std::string> kMachineColumns = {"cpu",    "compiler",        "flags",       "tbb",
+                                                  "openmp", "omp_wait_policy", "load_average"};
+const char* const kPhaseSuffixes[] = {"_ms", "_min_ms", "_avg_ms", "_max_ms"};
+
+/// The table's layout for a run's stages: the rows' names, and the row each part of the step
+/// goes to (-1: the run has no such row).
+struct RowPlan {
+    std::vector<std::string> names;
+    std::map<std::string, int> stage_row; ///< every stage but grid and contacts → its row
+    int grid = -1, even = -1, odd = -1, barrier = -1, output = -1, other = -1;
+
+    /// The row of a parallel run site (the contact colours to their own rows).
+    int rowOfSite(const std::string& phase, int index) const {
+        if (phase == "grid") return grid;
+        if (phase == "contacts") return index == 0 ? even : odd;
+        const auto it = stage_row.find(phase);
+        return it == stage_row.end() ? -1 : it->second;
+    }
+};
+
+RowPlan planRows(const std::vector<std::string>& stages) {
+    RowPlan plan;
+    const auto has = [&](const char* name) { return std::find(stages.begin(), stages.end(), name) != stages.end(); };
+    // Column stems no stage row may take: the fixed rows' (always, so that a name keeps one
+    // meaning whether or not the scene has contacts) and the lead columns' "_ms" ones.
+    std::set<std::string> taken;
+    for (const std::string* fixed : {&kRowGrid, &kRowContactsEven, &kRowContactsOdd, &kRowBarrier, &kRowOutput, &kRowOther})
+        taken.insert(csvColumnName(*fixed));
+    const auto clashes = [&](const std::string& stem) {
+        if (taken.count(stem)) return true;
+        for (const char* suffix : kPhaseSuffixes)
+            for (const auto* list : {&kLeadColumns, &kMachineColumns})
+                if (std::find(list->begin(), list->end(), stem + suffix) != list->end()) return true;
+        return false;
+    };
+    const auto add = [&](const std::string& name) {
+        plan.names.push_back(name);
+        return static_cast<int>(plan.names.size()) - 1;
+    };
+    if (has("contacts") || has("grid")) {
+        plan.grid = add(kRowGrid);
+        plan.even = add(kRowContactsEven);
+        plan.odd = add(kRowContactsOdd);
+        plan.barrier = add(kRowBarrier);
+    }
+    const auto addStage = [&](const std::string& stage) {
+        if (plan.stage_row.count(stage)) return;
+        std::string name = stage;
+        while (clashes(csvColumnName(name))) name += " stage";
+        taken.insert(csvColumnName(name));
+        plan.stage_row[stage] = add(name);
+    };
+    // walls first, as today's table has it: the force stage next to the contacts, before integrate.
+    if (has("walls")) addStage("walls");
+    for (const std::string& stage : stages)
+        if (stage != "grid" && stage != "contacts") addStage(stage);
+    plan.output = add(kRowOutput);
+    plan.other = add(kRowOther);
+    return plan;
+}
 
 struct MinAvgMax {
     double min = 0.0, avg = 0.0, max = 0.0;
@@ -215,10 +283,22 @@ double Measurement::maxSeconds() const {
     return repeat_seconds.empty() ? 0.0 : *std::max_element(repeat_seconds.begin(), repeat_seconds.end());
 }
 
-const std::vector<std::string>& phaseNames() {
-    static const std::vector<std::string> names = {"grid/sort", "contacts even", "contacts odd", "colour barrier", "walls",
-                                                   "integrate", "effects",       "output",       "other"};
-    return names;
+std::vector<std::string> stageNames(const PhaseTimes& times, const ExecutionProfile& profile) {
+    std::vector<std::string> out;
+    const auto add = [&](const std::string& name) {
+        if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+    };
+    for (const auto& p : times.phases) add(p.name);
+    for (const auto& site : profile.sites) add(site.phase);
+    return out;
+}
+
+std::vector<std::string> phaseRows(const std::vector<std::string>& stages) { return planRows(stages).names; }
+
+const PhaseRow* Breakdown::row(const std::string& name) const {
+    for (const auto& r : rows)
+        if (r.name == name) return &r;
+    return nullptr;
 }
 
 double maxOverMean(const std::vector<double>& values) {
@@ -234,32 +314,47 @@ Breakdown breakdown(const Measurement& m) {
     const std::size_t slots = static_cast<std::size_t>(std::max({1, m.concurrency, m.profile.threads_seen}));
     const PhaseTimes& t = m.phases;
     b.total = t.total / steps;
+    const RowPlan plan = planRows(stageNames(t, m.profile));
+    const std::size_t n = plan.names.size();
 
     // Work per thread slot, per row (seconds over the whole profile).
-    std::vector<std::vector<double>> work(kRows, std::vector<double>(slots, 0.0));
-    std::map<int, double> site_wall; // row → Σ wall of its sites
+    std::vector<std::vector<double>> work(n, std::vector<double>(slots, 0.0));
+    std::vector<double> site_wall(n, 0.0); // row → Σ wall of its sites
     for (const auto& site : m.profile.sites) {
-        const int row = rowOf(site.phase, site.index);
-        for (std::size_t k = 0; k < site.thread_seconds.size() && k < slots; ++k) work[row][k] += site.thread_seconds[k];
-        site_wall[row] += site.wall_seconds;
         b.bookkeeping += site.bookkeeping_seconds / steps;
         b.work += std::accumulate(site.task_seconds.begin(), site.task_seconds.end(), 0.0) / steps;
+        const int row = plan.rowOfSite(site.phase, site.index);
+        if (row < 0) continue; // not reached: every site's phase has a row
+        for (std::size_t k = 0; k < site.thread_seconds.size() && k < slots; ++k) work[row][k] += site.thread_seconds[k];
+        site_wall[row] += site.wall_seconds;
     }
     const TaskRunProfile* even = findSite(m.profile, "contacts", 0);
     const TaskRunProfile* odd = findSite(m.profile, "contacts", 1);
     const double busiest_even = even ? even->busiest_seconds : 0.0;
     const double busiest_odd = odd ? odd->busiest_seconds : 0.0;
-    // Each thread's wait in the contact phase: the phase's wall minus the work it did there.
-    for (std::size_t k = 0; k < slots; ++k) work[kBarrier][k] = t.contacts - work[kContactsEven][k] - work[kContactsOdd][k];
+    const double contacts = stageSeconds(t, "contacts");
 
-    const double phase_sum = t.grid + t.contacts + t.walls + t.integrate + t.effects;
-    const double walls[kRows] = {t.grid,  busiest_even, busiest_odd, t.contacts - busiest_even - busiest_odd,
-                                 t.walls, t.integrate,  t.effects,   0.0, std::max(0.0, t.total - phase_sum)};
-    for (int r = 0; r < kRows; ++r) {
+    // Each row's wall time over the profile; every stage's time lands in exactly one row (the
+    // contacts' in three), so with `other` the rows add up to the total.
+    std::vector<double> wall(n, 0.0);
+    if (plan.grid >= 0) wall[plan.grid] = stageSeconds(t, "grid");
+    if (plan.barrier >= 0) {
+        wall[plan.even] = busiest_even;
+        wall[plan.odd] = busiest_odd;
+        wall[plan.barrier] = contacts - busiest_even - busiest_odd;
+        // Each thread's wait in the contact phase: the phase's wall minus the work it did there.
+        for (std::size_t k = 0; k < slots; ++k)
+            work[plan.barrier][k] = contacts - work[plan.even][k] - work[plan.odd][k];
+    }
+    for (const auto& [stage, row] : plan.stage_row) wall[row] = stageSeconds(t, stage);
+    wall[plan.output] = 0.0; // the tool writes nothing while it times
+    wall[plan.other] = std::max(0.0, t.total - t.sum());
+
+    for (std::size_t r = 0; r < n; ++r) {
         PhaseRow row;
-        row.name = phaseNames()[r];
-        row.wall = walls[r] / steps;
-        if (r == kOutput || r == kOther) {
+        row.name = plan.names[r];
+        row.wall = wall[r] / steps;
+        if (static_cast<int>(r) == plan.output || static_cast<int>(r) == plan.other) {
             row.min = row.avg = row.max = row.wall;
         } else {
             const MinAvgMax s = stats(work[r]);
@@ -269,10 +364,10 @@ Breakdown breakdown(const Measurement& m) {
         }
         b.rows.push_back(row);
     }
-    const double phase_walls[kRows] = {t.grid, 0.0, 0.0, t.contacts, t.walls, t.integrate, t.effects, 0.0, 0.0};
-    for (int r : {kGrid, kWalls, kIntegrate, kEffects})
-        b.serial += std::max(0.0, phase_walls[r] - site_wall[r]) / steps;
-    b.serial += std::max(0.0, t.contacts - site_wall[kContactsEven] - site_wall[kContactsOdd]) / steps;
+    // Serial: each stage's time outside its parallel runs.
+    if (plan.grid >= 0) b.serial += std::max(0.0, wall[plan.grid] - site_wall[plan.grid]) / steps;
+    for (const auto& [stage, row] : plan.stage_row) b.serial += std::max(0.0, wall[row] - site_wall[row]) / steps;
+    if (plan.barrier >= 0) b.serial += std::max(0.0, contacts - site_wall[plan.even] - site_wall[plan.odd]) / steps;
 
     b.stripes_even = m.grid.stripes > 0 ? (m.grid.stripes + 1) / 2 : 0;
     b.stripes_odd = m.grid.stripes / 2;
@@ -282,9 +377,11 @@ Breakdown breakdown(const Measurement& m) {
         b.stripe_imbalance_even_min = maxOverMean(even->task_min_seconds);
     if (odd && odd->task_min_seconds.size() == odd->task_seconds.size())
         b.stripe_imbalance_odd_min = maxOverMean(odd->task_min_seconds);
-    std::vector<double> contact_work(slots, 0.0);
-    for (std::size_t k = 0; k < slots; ++k) contact_work[k] = work[kContactsEven][k] + work[kContactsOdd][k];
-    b.thread_imbalance = maxOverMean(contact_work);
+    if (plan.barrier >= 0) {
+        std::vector<double> contact_work(slots, 0.0);
+        for (std::size_t k = 0; k < slots; ++k) contact_work[k] = work[plan.even][k] + work[plan.odd][k];
+        b.thread_imbalance = maxOverMean(contact_work);
+    }
     return b;
 }
 
@@ -299,7 +396,8 @@ CostModel costModel(const Measurement& reference, TaskCosts costs) {
     model.task_costs = costs == TaskCosts::Mean ? "mean" : "shortest";
     model.reference_threads = reference.threads;
     model.measured = reference.phases.total / steps; // the median repeat, as the profile
-    std::map<std::string, double> site_wall;
+    model.stages = stageNames(reference.phases, reference.profile);
+    std::map<std::string, double> site_wall; // stage → Σ wall of its sites
     for (const auto& site : reference.profile.sites) {
         if (site.runs <= 0) continue;
         SiteModel s;
@@ -320,17 +418,12 @@ CostModel costModel(const Measurement& reference, TaskCosts costs) {
                     s.task_seconds[i] = site.task_min_seconds[i] * (mean_total / min_total);
         }
         model.sites.push_back(std::move(s));
-        site_wall[isEffect(site.phase) ? "effects" : site.phase] += site.wall_seconds;
+        site_wall[site.phase] += site.wall_seconds;
     }
     const PhaseTimes& t = reference.phases;
-    const std::pair<const char*, double> phases[] = {
-        {"grid", t.grid}, {"contacts", t.contacts}, {"walls", t.walls}, {"integrate", t.integrate}, {"effects", t.effects}};
-    double phase_sum = 0.0;
-    for (const auto& [name, seconds] : phases) {
-        model.serial[name] = std::max(0.0, seconds - site_wall[name]) / steps;
-        phase_sum += seconds;
-    }
-    model.other = std::max(0.0, t.total - phase_sum) / steps;
+    for (const std::string& stage : model.stages)
+        model.serial[stage] = std::max(0.0, stageSeconds(t, stage) - site_wall[stage]) / steps;
+    model.other = std::max(0.0, t.total - t.sum()) / steps;
     return model;
 }
 
@@ -342,6 +435,12 @@ double barrierCost(const BarrierTable& table, int task_count) {
     for (auto it = table.begin(); it != table.end(); ++it)
         if (std::abs(it->first - task_count) < std::abs(best->first - task_count)) best = it;
     return best->second;
+}
+
+double Prediction::phase(const std::string& name) const {
+    for (std::size_t r = 0; r < phase_names.size() && r < phase_seconds.size(); ++r)
+        if (phase_names[r] == name) return phase_seconds[r];
+    return 0.0;
 }
 
 Prediction predict(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
@@ -364,7 +463,16 @@ Prediction predict(const CostModel& model, int threads, const std::map<int, Barr
     static const BarrierTable empty;
     if (!table) table = &empty;
 
-    std::vector<double> rows(kRows, 0.0), bound_rows(kRows, 0.0);
+    // The rows: the model's stages, and any a hand-made model names only in its sites or serial parts.
+    std::vector<std::string> stages = model.stages;
+    const auto add = [&](const std::string& name) {
+        if (std::find(stages.begin(), stages.end(), name) == stages.end()) stages.push_back(name);
+    };
+    for (const SiteModel& s : model.sites) add(s.phase);
+    for (const auto& [name, seconds] : model.serial) add(name);
+    const RowPlan plan = planRows(stages);
+
+    std::vector<double> rows(plan.names.size(), 0.0), bound_rows(plan.names.size(), 0.0);
     std::vector<double> tasks;
     for (const SiteModel& s : model.sites) {
         tasks.clear();
@@ -372,29 +480,32 @@ Prediction predict(const CostModel& model, int threads, const std::map<int, Barr
         const double critical = scheduleMakespan(tasks, p.threads, model.schedule);
         const double lower = makespanLowerBound(tasks, p.threads);
         const double barrier = barrierCost(*table, static_cast<int>(tasks.size()));
-        const int row = rowOf(s.phase, s.index);
+        const int row = plan.rowOfSite(s.phase, s.index);
+        if (row < 0) continue; // not reached: every site's phase has a row
         if (s.phase == "contacts") {
             rows[row] += s.runs_per_step * critical;
             bound_rows[row] += s.runs_per_step * lower;
-            rows[kBarrier] += s.runs_per_step * barrier;
-            bound_rows[kBarrier] += s.runs_per_step * barrier;
+            rows[plan.barrier] += s.runs_per_step * barrier;
+            bound_rows[plan.barrier] += s.runs_per_step * barrier;
         } else {
             rows[row] += s.runs_per_step * (critical + barrier);
             bound_rows[row] += s.runs_per_step * (lower + barrier);
         }
     }
-    const std::pair<const char*, int> serial_rows[] = {
-        {"grid", kGrid}, {"contacts", kBarrier}, {"walls", kWalls}, {"integrate", kIntegrate}, {"effects", kEffects}};
-    for (const auto& [name, row] : serial_rows) {
-        const auto it = model.serial.find(name);
-        if (it == model.serial.end()) continue;
-        rows[row] += it->second * factor;
-        bound_rows[row] += it->second * factor;
+    for (const auto& [name, seconds] : model.serial) {
+        int row = -1;
+        if (name == "grid") row = plan.grid;
+        else if (name == "contacts") row = plan.barrier;
+        else if (const auto it = plan.stage_row.find(name); it != plan.stage_row.end()) row = it->second;
+        if (row < 0) continue;
+        rows[row] += seconds * factor;
+        bound_rows[row] += seconds * factor;
     }
-    rows[kOther] += model.other;
-    bound_rows[kOther] += model.other;
+    rows[plan.other] += model.other;
+    bound_rows[plan.other] += model.other;
     p.seconds = std::accumulate(rows.begin(), rows.end(), 0.0);
     p.bound = std::accumulate(bound_rows.begin(), bound_rows.end(), 0.0);
+    p.phase_names = plan.names;
     p.phase_seconds = rows;
     p.speedup = speedup(model.measured, model.reference_threads, p.seconds, p.threads, weak);
     p.efficiency = efficiency(model.measured, model.reference_threads, p.seconds, p.threads, weak);
@@ -403,28 +514,31 @@ Prediction predict(const CostModel& model, int threads, const std::map<int, Barr
 
 // ---- CSV ------------------------------------------------------------------------------------
 
-namespace {
-
-std::string columnName(const std::string& phase) {
-    std::string out = phase;
+std::string csvColumnName(const std::string& row) {
+    std::string out = row;
     for (char& c : out)
         if (c == ' ' || c == '/') c = '_';
     return out;
 }
 
-std::string g(double v) { return fmt::format("{:.6g}", v); }
+const std::vector<std::string>& csvFixedRows() {
+    static const std::vector<std::string> rows = {kRowGrid, kRowContactsEven, kRowContactsOdd, kRowBarrier,
+                                                  "walls",  "integrate",      kRowOutput,      kRowOther};
+    return rows;
+}
 
-const std::vector<std::string> kLeadColumns = {
-    "scene",          "mode",          "kind",           "backend",          "threads",
-    "concurrency",    "threads_seen",  "oversubscribed", "cores",            "growth",
-    "particles",      "world_w",       "world_h",        "cells_x",          "cells_y",
-    "stripes",        "stripes_even",  "stripes_odd",    "stripe_axis",      "steps",
-    "repeats",        "seconds_median", "seconds_min",   "seconds_max",      "ms_per_step",
-    "particle_steps_per_s", "speedup", "efficiency",     "stripe_imbalance_even", "stripe_imbalance_odd",
-    "stripe_imbalance_even_min", "stripe_imbalance_odd_min", "thread_imbalance", "work_ms", "serial_ms",
-    "bound_ms",       "barrier_threads", "task_costs"};
-const std::vector<std::string> kMachineColumns = {"cpu",    "compiler",        "flags",       "tbb",
-                                                  "openmp", "omp_wait_policy", "load_average"};
+std::vector<std::string> csvExtraRows(const std::vector<Measurement>& measurements) {
+    const auto& fixed = csvFixedRows();
+    std::vector<std::string> out;
+    for (const Measurement& m : measurements)
+        for (const std::string& row : phaseRows(stageNames(m.phases, m.profile)))
+            if (std::find(fixed.begin(), fixed.end(), row) == fixed.end() &&
+                std::find(out.begin(), out.end(), row) == out.end())
+                out.push_back(row);
+    return out;
+}
+
+namespace {
 
 void appendMachine(std::vector<std::string>& row, const CsvContext& c) {
     for (const std::string* v : {&c.machine.cpu, &c.machine.compiler, &c.machine.flags, &c.machine.tbb, &c.machine.openmp,
@@ -432,17 +546,36 @@ void appendMachine(std::vector<std::string>& row, const CsvContext& c) {
         row.push_back(*v);
 }
 
+void appendColumns(std::vector<std::string>& columns, const std::vector<std::string>& rows) {
+    for (const auto& r : rows)
+        for (const char* suffix : kPhaseSuffixes) columns.push_back(csvColumnName(r) + suffix);
+}
+
+/// wall, min, avg, max in ms of each named row; 0 for a row the run does not have.
+void appendMeasured(std::vector<std::string>& out, const Breakdown& b, const std::vector<std::string>& rows) {
+    for (const auto& name : rows) {
+        const PhaseRow* r = b.row(name);
+        for (double v : {r ? r->wall : 0.0, r ? r->min : 0.0, r ? r->avg : 0.0, r ? r->max : 0.0}) out.push_back(g(1e3 * v));
+    }
+}
+
+/// The predicted ms of each named row (0 for one the model does not have); min/avg/max empty.
+void appendPredicted(std::vector<std::string>& out, const Prediction& p, const std::vector<std::string>& rows) {
+    for (const auto& name : rows) out.insert(out.end(), {g(1e3 * p.phase(name)), "", "", ""});
+}
+
 } // namespace
 
-std::vector<std::string> csvColumns() {
+std::vector<std::string> csvColumns(const std::vector<std::string>& extra_rows) {
     std::vector<std::string> columns = kLeadColumns;
-    for (const auto& phase : phaseNames())
-        for (const char* suffix : {"_ms", "_min_ms", "_avg_ms", "_max_ms"}) columns.push_back(columnName(phase) + suffix);
+    appendColumns(columns, csvFixedRows());
     columns.insert(columns.end(), kMachineColumns.begin(), kMachineColumns.end());
+    appendColumns(columns, extra_rows);
     return columns;
 }
 
-std::vector<std::string> csvMeasuredRow(const CsvContext& c, const Measurement& m, const Measurement& ref) {
+std::vector<std::string> csvMeasuredRow(const CsvContext& c, const Measurement& m, const Measurement& ref,
+                                        const std::vector<std::string>& extra_rows) {
     const Breakdown b = breakdown(m);
     const double per_step = m.steps > 0 ? m.medianSeconds() / static_cast<double>(m.steps) : 0.0;
     const double ref_per_step = ref.steps > 0 ? ref.medianSeconds() / static_cast<double>(ref.steps) : 0.0;
@@ -487,14 +620,15 @@ std::vector<std::string> csvMeasuredRow(const CsvContext& c, const Measurement& 
         "",
         "",
     };
-    for (const PhaseRow& r : b.rows)
-        for (double v : {r.wall, r.min, r.avg, r.max}) row.push_back(g(1e3 * v));
+    appendMeasured(row, b, csvFixedRows());
     appendMachine(row, c);
+    appendMeasured(row, b, extra_rows);
     return row;
 }
 
 std::vector<std::string> csvPredictedRow(const CsvContext& c, const CostModel& model, const Prediction& p,
-                                         std::size_t particles, const Simulation::GridInfo& grid) {
+                                         std::size_t particles, const Simulation::GridInfo& grid,
+                                         const std::vector<std::string>& extra_rows) {
     const int factor = c.weak ? p.threads : 1;
     const int stripes = grid.stripes * factor;
     const double rate = p.seconds > 0 ? static_cast<double>(particles) * factor / p.seconds : 0.0;
@@ -538,11 +672,9 @@ std::vector<std::string> csvPredictedRow(const CsvContext& c, const CostModel& m
         std::to_string(p.barrier_threads),
         model.task_costs,
     };
-    for (std::size_t r = 0; r < phaseNames().size(); ++r) {
-        row.push_back(r < p.phase_seconds.size() ? g(1e3 * p.phase_seconds[r]) : "");
-        row.insert(row.end(), {"", "", ""});
-    }
+    appendPredicted(row, p, csvFixedRows());
     appendMachine(row, c);
+    appendPredicted(row, p, extra_rows);
     return row;
 }
 

@@ -9,6 +9,9 @@
 //     ── costModel() ──▶ CostModel: per run site, the work of each task per run; serial parts
 //   CostModel + BarrierTable ── predict(P) ──▶ Prediction: time per step on P workers
 //
+// The phase rows follow the stages the run has (PhaseTimes::phases, keyed by the pipeline's stage
+// names; phaseRows()): a new effect gets its own row, prediction row and CSV columns by its name.
+//
 // The prediction model (README, "particles scale"):
 //   T(P) = Σ_sites r_s · (L_s(P) + b_s(P)) + Σ_phases serial + other
 // where r_s is how often site s runs per step, L_s(P) the makespan of its measured task costs
@@ -137,8 +140,7 @@ struct PhaseRow {
 };
 
 struct Breakdown {
-    /// grid/sort, contacts even, contacts odd, colour barrier, walls, integrate, effects,
-    /// output, other; the walls add up to total.
+    /// phaseRows() of the run's stages; their wall times add up to total.
     std::vector<PhaseRow> rows;
     double total = 0.0;                ///< seconds per step
     int stripes_even = 0, stripes_odd = 0;
@@ -153,10 +155,33 @@ struct Breakdown {
                                        ///< than at 1 thread means contention (memory, caches, SMT)
     double serial = 0.0;               ///< time inside phases outside parallel runs
     double bookkeeping = 0.0;          ///< the profiler's own aggregation (included above)
+
+    /// The row of that name, or nullptr when the run has no such row.
+    const PhaseRow* row(const std::string& name) const;
 };
 
-/// Names of Breakdown::rows, in order; also the CSV's phase columns (spaces and '/' → '_').
-const std::vector<std::string>& phaseNames();
+/// The fixed rows' names (phaseRows()).
+inline const std::string kRowGrid = "grid/sort";
+inline const std::string kRowContactsEven = "contacts even";
+inline const std::string kRowContactsOdd = "contacts odd";
+inline const std::string kRowBarrier = "colour barrier";
+inline const std::string kRowOutput = "output";
+inline const std::string kRowOther = "other";
+
+/// The stages of a run, in step order: PhaseTimes::phases' names, then any phase of the profile's
+/// sites they lack (in first-run order), without repeats.
+std::vector<std::string> stageNames(const PhaseTimes& times, const ExecutionProfile& profile = {});
+
+/// The rows of the phase table for these stages (stage names as the engine gives them):
+///   grid/sort, contacts even, contacts odd, colour barrier — when a stage is "contacts" or "grid";
+///   walls — when a stage is "walls" (first, as the force stage it is, before integrate);
+///   every other stage by its own name, in step order ("integrate", "drag", "attractor", a new
+///   effect's name, …);
+///   output, other — always.
+/// A stage whose column stem would clash with a fixed row's or a lead column's ("work" → work_ms)
+/// gets " stage" appended.
+/// The CSV's phase columns are these names with spaces and '/' turned into '_' (csvColumnName).
+std::vector<std::string> phaseRows(const std::vector<std::string>& stages);
 
 Breakdown breakdown(const Measurement& m);
 
@@ -173,8 +198,11 @@ struct SiteModel {
 };
 
 struct CostModel {
+    /// The reference's stages in step order (stageNames): the prediction's rows are
+    /// phaseRows() of these (with any phase of `sites` or `serial` they lack added).
+    std::vector<std::string> stages;
     std::vector<SiteModel> sites;
-    std::map<std::string, double> serial; ///< phase → seconds per step outside its parallel runs
+    std::map<std::string, double> serial; ///< stage → seconds per step outside its parallel runs
     double other = 0.0;                ///< seconds per step outside every phase
     double measured = 0.0;             ///< the reference's measured seconds per step (median)
     int reference_threads = 1;
@@ -201,9 +229,14 @@ struct Prediction {
     double bound = 0.0;                ///< the same with every makespan at its lower bound
     double speedup = 0.0, efficiency = 0.0;
     int barrier_threads = 0;           ///< thread count whose empty-run costs were used
-    /// Seconds per step in Breakdown::rows order (colour barrier: b of both colours plus the
-    /// contacts' serial part; other: the step outside phases).
+    /// Seconds per step by row, in the order of phase_names (phaseRows of the model's stages,
+    /// as Breakdown::rows; colour barrier: b of both colours plus the contacts' serial part;
+    /// other: the step outside phases).
+    std::vector<std::string> phase_names;
     std::vector<double> phase_seconds;
+
+    /// Seconds per step of the named row; 0 when there is no such row.
+    double phase(const std::string& name) const;
 };
 
 /// Predicted time on `threads` workers. `barriers` maps measured thread counts to their empty-run
@@ -237,13 +270,29 @@ struct CsvContext {
     MachineInfo machine;
 };
 
-/// The CSV header (one line, no newline); every row has these columns in this order.
-std::vector<std::string> csvColumns();
+/// A phase row's column stem: spaces and '/' turned into '_' ("grid/sort" → "grid_sort").
+std::string csvColumnName(const std::string& row);
+
+/// The phase rows every CSV has columns for, whatever the scene (0 where a run lacks the row), so
+/// that files of different scenes line up: grid/sort, contacts even, contacts odd, colour barrier,
+/// walls, integrate, output, other.
+const std::vector<std::string>& csvFixedRows();
+
+/// The rows of these measurements' breakdowns beyond csvFixedRows() ("drag", "attractor", a new
+/// effect's name, …), in first-seen order: each gets a column group at the end of the header.
+std::vector<std::string> csvExtraRows(const std::vector<Measurement>& measurements);
+
+/// The CSV header: the lead columns, `<row>_ms, <row>_min_ms, <row>_avg_ms, <row>_max_ms` for each
+/// of csvFixedRows(), the machine columns, then the same four for each of `extra_rows`. Every row
+/// written with the same `extra_rows` has these columns in this order.
+std::vector<std::string> csvColumns(const std::vector<std::string>& extra_rows = {});
 /// A measured row; `ref` is the same backend's reference measurement (speedup, efficiency).
-std::vector<std::string> csvMeasuredRow(const CsvContext& context, const Measurement& m, const Measurement& ref);
+std::vector<std::string> csvMeasuredRow(const CsvContext& context, const Measurement& m, const Measurement& ref,
+                                        const std::vector<std::string>& extra_rows = {});
 /// A predicted row (measured-only columns empty).
 std::vector<std::string> csvPredictedRow(const CsvContext& context, const CostModel& model, const Prediction& p,
-                                         std::size_t particles, const Simulation::GridInfo& grid);
+                                         std::size_t particles, const Simulation::GridInfo& grid,
+                                         const std::vector<std::string>& extra_rows = {});
 /// Joins fields with commas, quoting those with a comma, quote or newline (RFC 4180).
 std::string csvLine(const std::vector<std::string>& fields);
 

@@ -197,6 +197,40 @@ TEST_F(ScaleCli, StrongScalingTableCsvAndPrediction) {
     for (const auto& [backend, n] : predicted) EXPECT_EQ(n, 5) << backend; // 1, 2, 3, 4, 16
 }
 
+TEST_F(ScaleCli, EveryStageHasItsOwnRowAndColumns) {
+    // Drag and the attractor: no fixed "effects" row, each its own row, prediction row and columns.
+    const std::string s = scene("effects.toml", std::string(kSmall) + R"(
+[drag]
+coefficient = 0.1
+
+[attractor]
+path = [[0.0, 10.0, 10.0], [1.0, 390.0, 10.0]]
+radius = 8.0
+strength = 5.0
+)");
+    const Result r = run("scale " + quote(s) + " --threads 1 --steps 5 --repeat 1 --warmup 0 --predict 2 -o stages.csv");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_TRUE(contains(r.out, "\n  drag ")) << r.out;
+    EXPECT_TRUE(contains(r.out, "\n  attractor ")) << r.out;
+    EXPECT_FALSE(contains(r.out, "\n  effects ")) << r.out;
+    const Csv csv = readCsv(path("stages.csv"));
+    EXPECT_EQ(csv.header, particles::app::scale::csvColumns({"drag", "attractor"}));
+    ASSERT_EQ(csv.rows.size(), 3u); // measured at 1; predicted at 1 and 2
+    for (const auto& row : csv.rows) {
+        EXPECT_EQ(row.at("#fields"), std::to_string(csv.header.size()));
+        EXPECT_GT(std::stod(row.at("drag_ms")), 0.0) << row.at("kind");
+        EXPECT_GT(std::stod(row.at("attractor_ms")), 0.0) << row.at("kind");
+        EXPECT_GT(std::stod(row.at("walls_ms")), 0.0) << row.at("kind");
+    }
+    // scripts/plot-scaling takes its phases from the header, the new columns included.
+    if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
+        GTEST_SKIP() << "/usr/bin/python3 has no matplotlib (Debian: python3-matplotlib)";
+    const std::string plot = "/usr/bin/python3 " + quote(kSourceDir + "/scripts/plot-scaling") + " " +
+                             quote(path("stages.csv")) + " -o " + quote(path("stages.png")) + " > /dev/null";
+    ASSERT_EQ(std::system(plot.c_str()), 0);
+    EXPECT_EQ(readText(path("stages.png")).substr(1, 3), "PNG");
+}
+
 TEST_F(ScaleCli, WeakScalingGrowsTheScene) {
     const std::string s = scene("small.toml", kSmall);
     const Result r = run("scale " + quote(s) + " --weak --threads 1,2 --steps 5 --repeat 1 --warmup 0 -o weak.csv");

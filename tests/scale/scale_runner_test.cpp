@@ -96,6 +96,19 @@ TEST(ScaleRunner, EveryBackendAndThreadCountRunsWithThatManyThreads) {
         EXPECT_EQ(m.grid.stripes, 150);
         EXPECT_FALSE(m.barrier.empty());
         for (const auto& [k, seconds] : m.barrier) EXPECT_GE(seconds, 0.0) << k;
+        // The engine's stages, each in its own row (walls before integrate); they add up to the total.
+        const Breakdown b = breakdown(m);
+        std::vector<std::string> names;
+        double sum = 0.0;
+        for (const auto& r : b.rows) {
+            names.push_back(r.name);
+            sum += r.wall;
+            EXPECT_GT(r.wall + (r.name == "output" || r.name == "other" ? 1.0 : 0.0), 0.0) << r.name;
+        }
+        EXPECT_EQ(names, (std::vector<std::string>{"grid/sort", "contacts even", "contacts odd", "colour barrier", "walls",
+                                                   "integrate", "drag", "attractor", "output", "other"}));
+        EXPECT_NEAR(sum, b.total, 1e-9 + 1e-9 * b.total);
+        EXPECT_EQ(csvExtraRows({m}), (std::vector<std::string>{"drag", "attractor"}));
     }
 }
 

@@ -1,6 +1,7 @@
 // The arithmetic of `particles scale` on synthetic numbers with known answers: list scheduling,
 // static blocks and dynamic chunks, speedup and efficiency, the prediction from a per-stripe cost
-// table, the phase breakdown, the weak-scaling growth of a scene, thread lists and the CSV columns.
+// table, the phase breakdown (its rows following the run's stages, a new effect by its own name),
+// the weak-scaling growth of a scene, thread lists and the CSV columns.
 
 #include <gtest/gtest.h>
 
@@ -95,12 +96,13 @@ CostModel syntheticModel() {
     CostModel model;
     model.backend = "synthetic";
     model.reference_threads = 1;
+    model.stages = {"integrate", "grid", "contacts", "walls"};
     model.sites = {
         {"contacts", 0, 1.0, {4, 1, 1, 1, 1}}, // even stripes 0, 2, 4, 6, 8
         {"contacts", 1, 1.0, {2, 2, 2, 2}},    // odd stripes 1, 3, 5, 7
         {"integrate", 0, 1.0, {1, 1, 1}},      // three chunks
     };
-    model.serial = {{"grid", 0.5}, {"contacts", 0.0}, {"walls", 0.0}, {"integrate", 0.0}, {"effects", 0.0}};
+    model.serial = {{"grid", 0.5}, {"contacts", 0.0}, {"walls", 0.0}, {"integrate", 0.0}};
     model.other = 0.1;
     model.measured = 19.6;
     return model;
@@ -122,12 +124,18 @@ TEST(ScalePredict, SyntheticStripeTableKnownAnswer) {
     // colour barriers b(5) + b(4) = 0.3, serial 0.5, other 0.1.
     const Prediction p2 = predict(model, 2, barriers, 2, false);
     EXPECT_NEAR(p2.seconds, 10.95, 1e-12);
-    ASSERT_EQ(p2.phase_seconds.size(), phaseNames().size());
-    EXPECT_NEAR(p2.phase_seconds[1], 4.0, 1e-12);  // contacts even: the critical path
-    EXPECT_NEAR(p2.phase_seconds[2], 4.0, 1e-12);  // contacts odd
-    EXPECT_NEAR(p2.phase_seconds[3], 0.3, 1e-12);  // colour barrier
-    EXPECT_NEAR(p2.phase_seconds[5], 2.05, 1e-12); // integrate
-    EXPECT_NEAR(p2.phase_seconds[0], 0.5, 1e-12);  // grid: serial only
+    // The rows are those of the breakdown of the same stages; walls before integrate.
+    EXPECT_EQ(p2.phase_names, (std::vector<std::string>{"grid/sort", "contacts even", "contacts odd", "colour barrier",
+                                                         "walls", "integrate", "output", "other"}));
+    ASSERT_EQ(p2.phase_seconds.size(), p2.phase_names.size());
+    EXPECT_NEAR(p2.phase(kRowContactsEven), 4.0, 1e-12); // the critical path
+    EXPECT_NEAR(p2.phase(kRowContactsOdd), 4.0, 1e-12);
+    EXPECT_NEAR(p2.phase(kRowBarrier), 0.3, 1e-12);
+    EXPECT_NEAR(p2.phase("integrate"), 2.05, 1e-12);
+    EXPECT_NEAR(p2.phase(kRowGrid), 0.5, 1e-12); // serial only
+    EXPECT_NEAR(p2.phase("walls"), 0.0, 1e-12);
+    EXPECT_NEAR(p2.phase(kRowOther), 0.1, 1e-12);
+    EXPECT_EQ(p2.phase("no such row"), 0.0);
     EXPECT_NEAR(p2.speedup, 19.6 / 10.95, 1e-12);
     EXPECT_NEAR(p2.efficiency, 19.6 / (2 * 10.95), 1e-12);
     // P = 4 on a 2-core machine: barriers held at the 2-thread values. Even {4 | 1,1 | 1 | 1} → 4,
@@ -137,7 +145,7 @@ TEST(ScalePredict, SyntheticStripeTableKnownAnswer) {
     EXPECT_NEAR(p4.seconds, 7.95, 1e-12);
     // The longest stripe (4) bounds the even colour from P = 2 on: more workers do not help it.
     const Prediction p64 = predict(model, 64, barriers, 2, false);
-    EXPECT_NEAR(p64.phase_seconds[1], 4.0, 1e-12);
+    EXPECT_NEAR(p64.phase(kRowContactsEven), 4.0, 1e-12);
     EXPECT_NEAR(p64.seconds, 4 + 2 + 1.05 + 0.3 + 0.5 + 0.1, 1e-12);
     // The bound replaces each makespan by max(Σ/P, longest): at P = 2, even max(4, 4) = 4, odd 4,
     // chunks max(1.5, 1) + 0.05.
@@ -200,9 +208,9 @@ TEST(ScalePredict, StaticBlocksKnownAnswer) {
     // P = 2: even {4,1,1 | 1,1} → 6 (greedy: 4), odd {2,2 | 2,2} → 4, chunks {1,1 | 1} → 2 + b(3)
     // = 2.05, colour barriers 0.3, serial 0.5, other 0.1.
     const Prediction p2 = predict(model, 2, barriers, 2, false);
-    EXPECT_NEAR(p2.phase_seconds[1], 6.0, 1e-12);
-    EXPECT_NEAR(p2.phase_seconds[2], 4.0, 1e-12);
-    EXPECT_NEAR(p2.phase_seconds[5], 2.05, 1e-12);
+    EXPECT_NEAR(p2.phase(kRowContactsEven), 6.0, 1e-12);
+    EXPECT_NEAR(p2.phase(kRowContactsOdd), 4.0, 1e-12);
+    EXPECT_NEAR(p2.phase("integrate"), 2.05, 1e-12);
     EXPECT_NEAR(p2.seconds, 12.95, 1e-12);
     EXPECT_NEAR(p2.speedup, 19.6 / 12.95, 1e-12);
     // The bound does not depend on the schedule: as greedy's, 4 + 4 + 1.55 + 0.3 + 0.5 + 0.1.
@@ -250,9 +258,7 @@ Measurement syntheticMeasurement() {
     m.grid.stripe_axis = 'x';
     m.steps = 10;
     m.repeat_seconds = {1.0, 1.2, 0.9};
-    m.phases.grid = 0.2;
-    m.phases.contacts = 0.5;
-    m.phases.integrate = 0.1;
+    m.phases.phases = {{"integrate", 0.1}, {"grid", 0.2}, {"contacts", 0.5}}; // in step order
     m.phases.total = 0.9;
     ExecutionProfile& p = m.profile;
     p.steps = 10;
@@ -270,7 +276,11 @@ Measurement syntheticMeasurement() {
 TEST(ScaleBreakdown, RowsAddUpAndShowThreadSpread) {
     const Measurement m = syntheticMeasurement();
     const Breakdown b = breakdown(m);
-    ASSERT_EQ(b.rows.size(), phaseNames().size());
+    std::vector<std::string> names;
+    for (const auto& r : b.rows) names.push_back(r.name);
+    EXPECT_EQ(names, (std::vector<std::string>{"grid/sort", "contacts even", "contacts odd", "colour barrier", "integrate",
+                                               "output", "other"}));
+    EXPECT_EQ(names, phaseRows(stageNames(m.phases, m.profile)));
     double sum = 0.0;
     for (const auto& r : b.rows) sum += r.wall;
     EXPECT_NEAR(sum, b.total, 1e-12);
@@ -285,9 +295,11 @@ TEST(ScaleBreakdown, RowsAddUpAndShowThreadSpread) {
     EXPECT_NEAR(b.rows[3].min, 0.028, 1e-12);
     EXPECT_NEAR(b.rows[3].max, 0.032, 1e-12);
     // integrate ran on one thread only: min 0.
-    EXPECT_NEAR(b.rows[5].min, 0.0, 1e-12);
-    EXPECT_NEAR(b.rows[5].max, 0.01, 1e-12);
-    EXPECT_NEAR(b.rows[8].wall, 0.01, 1e-12); // other: total 0.9 − phases 0.8
+    ASSERT_NE(b.row("integrate"), nullptr);
+    EXPECT_NEAR(b.row("integrate")->min, 0.0, 1e-12);
+    EXPECT_NEAR(b.row("integrate")->max, 0.01, 1e-12);
+    EXPECT_NEAR(b.row(kRowOther)->wall, 0.01, 1e-12); // other: total 0.9 − phases 0.8
+    EXPECT_EQ(b.row("walls"), nullptr); // no walls in this run: no row
     EXPECT_EQ(b.stripes_even, 3);
     EXPECT_EQ(b.stripes_odd, 2);
     EXPECT_NEAR(b.stripe_imbalance_even, 0.12 / (0.2 / 3), 1e-12);
@@ -333,6 +345,160 @@ TEST(ScaleCostModel, ShortestRunShapeKeepsTheMeasuredTotal) {
     // Without shortest runs recorded, the means.
     for (auto& site : m.profile.sites) site.task_min_seconds.clear();
     EXPECT_NEAR(costModel(m, TaskCosts::Shortest).sites[2].task_seconds[0], 0.012, 1e-12);
+}
+
+/// The synthetic run with walls, drag and a new effect, "segments", as the engine names its stages
+/// (step order: integrate, grid, contacts, walls, drag, segments); 10 steps on 2 threads.
+Measurement measurementWithSegments() {
+    Measurement m = syntheticMeasurement();
+    m.phases.phases = {{"integrate", 0.1}, {"grid", 0.2},  {"contacts", 0.5},
+                       {"walls", 0.05},    {"drag", 0.02}, {"segments", 0.08}};
+    m.phases.total = 1.05; // other: 1.05 − 0.95
+    // phase, index, runs, task_seconds, task_min_seconds, thread_seconds, wall, span, busiest, bookkeeping
+    m.profile.sites.push_back({"walls", 0, 10, {0.02, 0.02}, {0.002, 0.002}, {0.02, 0.02}, 0.045, 0.04, 0.02, 0.0});
+    m.profile.sites.push_back({"drag", 0, 10, {0.01}, {0.001}, {0.01, 0.0}, 0.02, 0.01, 0.01, 0.0});
+    m.profile.sites.push_back({"segments", 0, 10, {0.05, 0.01}, {0.005, 0.001}, {0.05, 0.01}, 0.07, 0.05, 0.05, 0.0});
+    return m;
+}
+
+std::vector<std::string> rowNames(const Breakdown& b) {
+    std::vector<std::string> names;
+    for (const auto& r : b.rows) names.push_back(r.name);
+    return names;
+}
+
+TEST(ScaleBreakdown, ANewStageGetsItsOwnRow) {
+    const Measurement m = measurementWithSegments();
+    const Breakdown b = breakdown(m);
+    // The contact rows, walls (before integrate, as ever), then every other stage in step order.
+    EXPECT_EQ(rowNames(b), (std::vector<std::string>{"grid/sort", "contacts even", "contacts odd", "colour barrier", "walls",
+                                                     "integrate", "drag", "segments", "output", "other"}));
+    const PhaseRow* segments = b.row("segments");
+    ASSERT_NE(segments, nullptr);
+    EXPECT_NEAR(segments->wall, 0.008, 1e-12);
+    EXPECT_NEAR(segments->min, 0.001, 1e-12); // the threads did 0.05 and 0.01 over 10 steps
+    EXPECT_NEAR(segments->avg, 0.003, 1e-12);
+    EXPECT_NEAR(segments->max, 0.005, 1e-12);
+    EXPECT_NEAR(b.row("drag")->wall, 0.002, 1e-12);
+    EXPECT_NEAR(b.row("walls")->wall, 0.005, 1e-12);
+    EXPECT_NEAR(b.row(kRowOther)->wall, 0.01, 1e-12);
+    // The rows' walls still add up to the total.
+    double sum = 0.0;
+    for (const auto& r : b.rows) sum += r.wall;
+    EXPECT_NEAR(b.total, 0.105, 1e-12);
+    EXPECT_NEAR(sum, b.total, 1e-12);
+    // serial: grid 0.02, contacts 0.05, walls 0.005, segments 0.01, integrate and drag 0; over 10 steps.
+    EXPECT_NEAR(b.serial, 0.0085, 1e-12);
+}
+
+TEST(ScaleBreakdown, WithoutContactsNoContactRows) {
+    Measurement m = syntheticMeasurement();
+    m.grid = {};
+    m.phases.phases = {{"integrate", 0.1}, {"drag", 0.05}};
+    m.phases.total = 0.2;
+    m.profile.sites = {{"integrate", 0, 10, {0.1}, {0.01}, {0.1, 0.0}, 0.1, 0.1, 0.1, 0.0},
+                       {"drag", 0, 10, {0.04}, {0.004}, {0.04, 0.0}, 0.04, 0.04, 0.04, 0.0}};
+    const Breakdown b = breakdown(m);
+    EXPECT_EQ(rowNames(b), (std::vector<std::string>{"integrate", "drag", "output", "other"}));
+    EXPECT_NEAR(b.rows[3].wall, 0.005, 1e-12);
+    EXPECT_EQ(b.thread_imbalance, 0.0);
+    EXPECT_NEAR(b.serial, 0.001, 1e-12); // drag 0.05 − its run's 0.04, over 10 steps
+    // The CSV keeps today's columns all the same, at 0.
+    const std::vector<std::string> extra = csvExtraRows({m});
+    EXPECT_EQ(extra, (std::vector<std::string>{"drag"}));
+    const auto columns = csvColumns(extra);
+    const auto row = csvMeasuredRow({}, m, m, extra);
+    ASSERT_EQ(row.size(), columns.size());
+    auto at = [&](const std::string& name) { return row[std::find(columns.begin(), columns.end(), name) - columns.begin()]; };
+    EXPECT_EQ(at("grid_sort_ms"), "0");
+    EXPECT_EQ(at("colour_barrier_avg_ms"), "0");
+    EXPECT_EQ(at("integrate_ms"), "10");
+    EXPECT_EQ(at("drag_ms"), "5");
+}
+
+TEST(ScaleBreakdown, StageNamesThatClashAreRenamed) {
+    // A stage may not take a fixed row's name or a lead column's ("work" → work_ms).
+    EXPECT_EQ(phaseRows({"integrate", "work", "other", "contacts even", "contacts_odd"}),
+              (std::vector<std::string>{"integrate", "work stage", "other stage", "contacts even stage",
+                                        "contacts_odd stage", "output", "other"}));
+    Measurement m = syntheticMeasurement();
+    m.phases.phases = {{"integrate", 0.1}, {"work", 0.1}, {"output", 0.1}, {"grid", 0.2}, {"contacts", 0.5}};
+    const auto extra = csvExtraRows({m});
+    EXPECT_EQ(extra, (std::vector<std::string>{"work stage", "output stage"}));
+    std::vector<std::string> sorted = csvColumns(extra);
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "a column name repeats";
+    EXPECT_EQ(csvMeasuredRow({}, m, m, extra).size(), sorted.size());
+}
+
+TEST(ScaleCostModel, ANewStageIsPredictedInItsOwnRow) {
+    Measurement m = measurementWithSegments();
+    m.threads = 1;
+    const CostModel model = costModel(m, TaskCosts::Mean);
+    EXPECT_EQ(model.stages, (std::vector<std::string>{"integrate", "grid", "contacts", "walls", "drag", "segments"}));
+    EXPECT_NEAR(model.serial.at("segments"), 0.001, 1e-12); // 0.08 − 0.07 over 10 steps
+    EXPECT_NEAR(model.other, 0.01, 1e-12);
+    // P = 1, no barrier costs: segments 0.005 + 0.001 per run, plus its serial 0.001.
+    const Prediction p1 = predict(model, 1, {}, 2, false);
+    EXPECT_EQ(p1.phase_names, rowNames(breakdown(m)));
+    EXPECT_NEAR(p1.phase("segments"), 0.007, 1e-12);
+    // P = 2: its two tasks side by side, 0.005 + 0.001.
+    const Prediction p2 = predict(model, 2, {}, 2, false);
+    EXPECT_NEAR(p2.phase("segments"), 0.006, 1e-12);
+    EXPECT_NEAR(std::accumulate(p2.phase_seconds.begin(), p2.phase_seconds.end(), 0.0), p2.seconds, 1e-12);
+}
+
+TEST(ScaleCsv, ANewStageHasItsOwnColumns) {
+    const Measurement m = measurementWithSegments();
+    const std::vector<std::string> extra = csvExtraRows({m});
+    EXPECT_EQ(extra, (std::vector<std::string>{"drag", "segments"}));
+    const std::vector<std::string> base = csvColumns();
+    const std::vector<std::string> columns = csvColumns(extra);
+    // Today's columns first, in their places (files of different scenes line up), then the new groups.
+    ASSERT_EQ(columns.size(), base.size() + 8);
+    EXPECT_TRUE(std::equal(base.begin(), base.end(), columns.begin()));
+    EXPECT_EQ(std::vector<std::string>(columns.end() - 4, columns.end()),
+              (std::vector<std::string>{"segments_ms", "segments_min_ms", "segments_avg_ms", "segments_max_ms"}));
+    std::vector<std::string> sorted = columns;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "a column name repeats";
+
+    const auto row = csvMeasuredRow({}, m, m, extra);
+    ASSERT_EQ(row.size(), columns.size());
+    auto at = [&](const std::vector<std::string>& r, const std::string& name) {
+        const auto it = std::find(columns.begin(), columns.end(), name);
+        EXPECT_NE(it, columns.end()) << name;
+        return it == columns.end() ? std::string("?") : r[it - columns.begin()];
+    };
+    EXPECT_EQ(at(row, "segments_ms"), "8");
+    EXPECT_EQ(at(row, "segments_min_ms"), "1");
+    EXPECT_EQ(at(row, "segments_max_ms"), "5");
+    EXPECT_EQ(at(row, "drag_ms"), "2");
+    EXPECT_EQ(at(row, "walls_ms"), "5");
+    // Every phase group (X_ms with X_min_ms beside it) is a row: together they are the step.
+    double sum_ms = 0.0;
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+        const std::string& c = columns[i];
+        if (c.size() < 3 || c.compare(c.size() - 3, 3, "_ms") != 0) continue;
+        const std::string stem = c.substr(0, c.size() - 3);
+        if (std::find(columns.begin(), columns.end(), stem + "_min_ms") == columns.end()) continue;
+        sum_ms += std::stod(row[i]);
+    }
+    EXPECT_NEAR(sum_ms, 105.0, 1e-9);
+
+    // A run without the new stage, written with the same columns: 0 there.
+    const auto plain = csvMeasuredRow({}, syntheticMeasurement(), syntheticMeasurement(), extra);
+    ASSERT_EQ(plain.size(), columns.size());
+    EXPECT_EQ(at(plain, "segments_ms"), "0");
+
+    Measurement ref = m;
+    ref.threads = 1;
+    const CostModel model = costModel(ref, TaskCosts::Mean);
+    const Prediction p = predict(model, 2, {}, 2, false);
+    const auto predicted = csvPredictedRow({}, model, p, 1000, m.grid, extra);
+    ASSERT_EQ(predicted.size(), columns.size());
+    EXPECT_EQ(at(predicted, "segments_ms"), "6");
+    EXPECT_EQ(at(predicted, "segments_min_ms"), "");
 }
 
 TEST(ScaleThreads, Lists) {
@@ -455,10 +621,13 @@ TEST(ScaleCsv, ColumnsAndRows) {
     for (const char* name : {"seconds_median", "seconds_min", "seconds_max", "ms_per_step", "particle_steps_per_s", "speedup",
                              "efficiency", "stripes", "stripes_even", "stripes_odd", "stripe_imbalance_even",
                              "stripe_imbalance_odd", "stripe_imbalance_even_min", "thread_imbalance", "bound_ms", "grid_sort_ms", "contacts_even_ms",
-                             "contacts_odd_avg_ms", "colour_barrier_max_ms", "walls_min_ms", "integrate_ms", "effects_ms",
+                             "contacts_odd_avg_ms", "colour_barrier_max_ms", "walls_min_ms", "integrate_ms",
                              "output_ms", "other_ms", "work_ms", "cpu", "compiler", "flags", "tbb", "openmp", "omp_wait_policy",
                              "load_average"})
         EXPECT_NE(std::find(columns.begin(), columns.end(), name), columns.end()) << name;
+    // "effects" (drag + attractor) is gone: each stage has its own columns, and the phase columns add
+    // up to the step without an aggregate counted twice.
+    EXPECT_EQ(std::find(columns.begin(), columns.end(), "effects_ms"), columns.end());
     std::vector<std::string> sorted = columns;
     std::sort(sorted.begin(), sorted.end());
     EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "a column name repeats";
@@ -478,6 +647,9 @@ TEST(ScaleCsv, ColumnsAndRows) {
     EXPECT_EQ(at(row, "seconds_median"), "1");
     EXPECT_EQ(at(row, "ms_per_step"), "100");
     EXPECT_EQ(at(row, "speedup"), "2"); // its own reference at 2 threads: S = p_ref · T_ref / T_p
+    EXPECT_EQ(at(row, "integrate_ms"), "10");
+    EXPECT_EQ(at(row, "walls_ms"), "0"); // a fixed column the run has no row for
+    EXPECT_EQ(at(row, "walls_max_ms"), "0");
     const Prediction p = predict(syntheticModel(), 4, syntheticBarriers(), 2, false);
     const auto predicted = csvPredictedRow(context, syntheticModel(), p, 1000, m.grid);
     ASSERT_EQ(predicted.size(), columns.size());

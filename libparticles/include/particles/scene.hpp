@@ -10,24 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "particles/source_location.hpp"
+
 namespace particles {
 
 /// Mixed: positions in float64, everything else (displacements, forces, radii, masses) in
 /// float32, so positions keep their digits far from the origin (NUMERICS.md H9, H14).
 enum class Precision { Float32, Float64, Mixed };
 enum class SpawnKind { Lattice, Hex, Random, List, File };
-
-/// Where a value came from, for error messages raised after parsing (at spawn time, say).
-/// A value that came from a `--set` override has file "--set KEY=VALUE" (the override as given)
-/// and line 0, so messages name the override instead of a line of the file.
-struct SourceLocation {
-    std::string file;  ///< scene file path as given, or "--set KEY=VALUE"
-    int line = 0;      ///< 1-based; 0 when unknown or from --set
-    std::string key;   ///< dotted key, e.g. "particles[1].file"
-    /// "file:line: key" ("file: key" when line is 0), the prefix of every scene message, so
-    /// `where.str() + ": what is wrong"` reads like the parser's own errors.
-    std::string str() const;
-};
 
 struct ParticleGroup {
     SpawnKind spawn = SpawnKind::Lattice;

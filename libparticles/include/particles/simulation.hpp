@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "particles/executor.hpp"
@@ -77,15 +78,32 @@ struct LoadedFrame {
 };
 using FrameLoader = std::function<LoadedFrame(const std::string& path)>;
 
-/// Seconds spent per phase (LAMMPS-style breakdown).
+/// Seconds spent per stage of the step (LAMMPS-style breakdown), keyed by the pipeline's stage
+/// names: "integrate" (the update, gravity folded in, and the NaN/escape check), "grid" (cell
+/// assignment, counting sort, reordering; with contacts only), then one entry per effect in
+/// pipeline order ("contacts", "walls", "drag", "attractor", …). A new effect appears here by its
+/// name without any change to this struct.
 struct PhaseTimes {
-    double grid = 0.0;       ///< cell assignment, counting sort, reordering
-    double contacts = 0.0;   ///< disk-disk pair loop (both colours)
-    double walls = 0.0;
-    double integrate = 0.0;  ///< position Verlet update and the NaN/escape check
-    double effects = 0.0;    ///< gravity is folded into integrate; drag, attractor, threshold
-    double output = 0.0;     ///< filled by the caller (writer, renderer)
-    double total = 0.0;      ///< wall time of advance() calls
+    struct Phase {
+        std::string name;
+        double seconds = 0.0;
+    };
+    std::vector<Phase> phases; ///< in step order
+    double output = 0.0;       ///< filled by the caller (writer, renderer)
+    double total = 0.0;        ///< wall time of advance() calls
+
+    /// Seconds of the named stage; 0 when the pipeline has no such stage.
+    double seconds(std::string_view name) const {
+        for (const auto& p : phases)
+            if (p.name == name) return p.seconds;
+        return 0.0;
+    }
+    /// Σ over the stages (output not included).
+    double sum() const {
+        double s = 0.0;
+        for (const auto& p : phases) s += p.seconds;
+        return s;
+    }
 };
 
 /// Time-step analysis (NUMERICS.md §1).

@@ -36,15 +36,14 @@ double contactTime(double stiffness, double damping, double mass_eff) {
 
 double criticalProduct(double zeta) { return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta); }
 
-TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_min, double radius_max, bool force,
-                             std::vector<std::string>* warnings) {
+TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSpring>& obstacles, double mass_min,
+                             double radius_min, double radius_max, bool force, std::vector<std::string>* warnings) {
     TimeStepInfo info;
     info.mass_min = mass_min;
     info.radius_max = radius_max;
     info.radius_min = radius_min;
     info.dt_auto = scene.time.dt_auto;
     const auto& contacts = scene.contacts;
-    const auto& walls = scene.walls;
     const double inf = std::numeric_limits<double>::infinity();
 
     double t_c = inf;
@@ -52,11 +51,11 @@ TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_
         t_c = contactTime(contacts.stiffness, contacts.damping, 0.5 * mass_min);
         info.governing = "disk pair";
     }
-    if (walls.enabled) {
-        const double t_wall = contactTime(walls.stiffness, walls.damping, mass_min);
+    for (const ObstacleSpring& o : obstacles) {
+        const double t_wall = contactTime(o.stiffness, o.damping, mass_min);
         if (t_wall < t_c) {
             t_c = t_wall;
-            info.governing = "wall";
+            info.governing = o.governing;
         }
     }
 
@@ -64,24 +63,24 @@ TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_
     // v = 0.01·R_min·ω0 (MercuryDPM's getMaximumVelocity is the same with 100 %).
     double omega0 = 0.0;
     if (contacts.enabled) omega0 = std::sqrt(contacts.stiffness / (0.5 * mass_min));
-    if (walls.enabled) omega0 = std::max(omega0, std::sqrt(walls.stiffness / mass_min));
+    for (const ObstacleSpring& o : obstacles) omega0 = std::max(omega0, std::sqrt(o.stiffness / mass_min));
     info.design_speed = 0.01 * radius_min * omega0;
     info.warning_speed = contacts.overlap_warning * radius_min * omega0;
 
+    // With disk contacts, the pile's top mode, a disk against the stiffest obstacle beside it;
+    // without, each obstacle on its own, the most restrictive one.
     double dt_crit = inf;
-    if (contacts.enabled || walls.enabled) {
-        double omega2 = 0.0, zeta_top = 0.0;
-        if (contacts.enabled) {
-            const double k = contacts.stiffness;
-            omega2 = 6.0 * k / mass_min;
-            if (walls.enabled) omega2 = std::max(omega2, (3.0 * k + walls.stiffness) / mass_min);
-            const double omega_pair = std::sqrt(2.0 * k / mass_min);
-            zeta_top = dampingRatio(k, contacts.damping, 0.5 * mass_min) * std::sqrt(omega2) / omega_pair;
-        } else {
-            omega2 = walls.stiffness / mass_min;
-            zeta_top = dampingRatio(walls.stiffness, walls.damping, mass_min);
-        }
+    if (contacts.enabled) {
+        const double k = contacts.stiffness;
+        double omega2 = 6.0 * k / mass_min;
+        for (const ObstacleSpring& o : obstacles) omega2 = std::max(omega2, (3.0 * k + o.stiffness) / mass_min);
+        const double omega_pair = std::sqrt(2.0 * k / mass_min);
+        const double zeta_top = dampingRatio(k, contacts.damping, 0.5 * mass_min) * std::sqrt(omega2) / omega_pair;
         dt_crit = criticalProduct(zeta_top) / std::sqrt(omega2);
+    } else {
+        for (const ObstacleSpring& o : obstacles)
+            dt_crit = std::min(dt_crit, criticalProduct(dampingRatio(o.stiffness, o.damping, mass_min)) /
+                                            std::sqrt(o.stiffness / mass_min));
     }
     info.contact_time = std::isfinite(t_c) ? t_c : 0.0;
     info.dt_critical = std::isfinite(dt_crit) ? dt_crit : 0.0;

@@ -23,9 +23,18 @@ double dampingRatio(double stiffness, double damping, double mass_eff);
 /// h_crit = ω·dt_crit of the lagged-dashpot position Verlet for damping ratio ζ.
 double criticalProduct(double zeta);
 
-/// Fills dt, t_c, steps per contact, dt_crit and the ceiling. When the scene's dt is set and above
-/// the stable limit, throws ConfigError (unless force) and otherwise appends warnings.
-TimeStepInfo analyseTimeStep(const Scene& scene, double mass_min, double radius_min, double radius_max, bool force,
-                             std::vector<std::string>* warnings);
+/// A spring-dashpot against a fixed obstacle (infinite mass: m_eff = m): the box walls, a segment
+/// wall. The pipeline lists them (core/pipeline.hpp, obstacleSprings()).
+struct ObstacleSpring {
+    double stiffness = 0.0; ///< (unit: N/m)
+    double damping = 0.0;   ///< (unit: N·s/m)
+    const char* governing = "wall"; ///< TimeStepInfo::governing when it sets t_c
+};
+
+/// Fills dt, t_c, steps per contact, dt_crit and the ceiling, from the disk contacts and the
+/// obstacles. When the scene's dt is set and above the stable limit, throws ConfigError (unless
+/// force) and otherwise appends warnings.
+TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSpring>& obstacles, double mass_min,
+                             double radius_min, double radius_max, bool force, std::vector<std::string>* warnings);
 
 } // namespace particles::detail

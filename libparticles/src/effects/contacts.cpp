@@ -1,0 +1,15 @@
+#include "effects/contacts.hpp"
+
+#include "core/text.hpp"
+
+namespace particles::detail {
+
+std::string describeContacts(const ContactSettings& c, const NumericsSettings& numerics, const HashGrid& grid) {
+    return "spring-dashpot k = " + num(c.stiffness) + ", c = " + num(c.damping) + (c.clamp ? ", clamped" : "") +
+           (numerics.sqrt != SqrtMode::Exact ? std::string(", ") + toString(numerics.sqrt) : "") +
+           (numerics.response == CollisionResponse::Impulse ? ", impulse response" : "") + "; " +
+           std::to_string(grid.stripeCount()) + " stripes of " + std::to_string(grid.stripeWidth()) + " columns along " +
+           (grid.uIsX() ? "x" : "y") + ", two colours";
+}
+
+} // namespace particles::detail

@@ -318,6 +318,9 @@ int renderCommand(const RenderArgs& args) {
     subject.world_size = scene.world_size;
     subject.radius = source->radius();
     subject.attractor = scene.attractor;
+    // The scene's static geometry, from the scene file or, with --from, the scene the
+    // trajectory stores (world size from its box): the walls, then the obstacles.
+    subject.lines = wallLines(scene);
     auto renderer = FrameRenderer::create(options, std::move(subject));
 
     // --- draw --------------------------------------------------------------------------------

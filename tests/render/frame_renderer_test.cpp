@@ -1,6 +1,7 @@
 // The OSMesa renderer, read back pixel by pixel: colours at disk centres, disk size against the
 // world-to-frame scale, y up and the aspect ratio kept, background and letterbox, the outline /
-// grid / contact / attractor overlays, the legend. Every case runs with both disk methods (point
+// grid / contact / attractor overlays, lines (walls, obstacles: their band, clipping, no change
+// without them), the legend. Every case runs with both disk methods (point
 // sprites and the binned full-screen pass), which must agree.
 //
 // Frames are small (≤ 320 × 240) and disks few, so the suite stays fast on two cores; most of
@@ -8,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <ostream>
 #include <random>
 #include <string>
@@ -72,7 +75,10 @@ std::array<int, 2> pixelOf(const FrameMapping& m, double x, double y) {
 }
 
 std::string str(Rgba8 c) {
-    return "(" + std::to_string(c.r) + ", " + std::to_string(c.g) + ", " + std::to_string(c.b) + ", " + std::to_string(c.a) + ")";
+    // Appended piece by piece: GCC 12 reports a false -Wrestrict for "literal" + std::string here.
+    std::string out = "(";
+    for (int v : {int(c.r), int(c.g), int(c.b)}) out += std::to_string(v) + ", ";
+    return out += std::to_string(c.a) + ")";
 }
 
 #define EXPECT_PIXEL(image, x, y, colour) \
@@ -243,6 +249,161 @@ TEST_P(Renderer, AttractorCircleFollowsItsPath) {
     EXPECT_FALSE(near(40.0, 50.0));                  // where it was at t = 0
 }
 
+// --- RenderSubject::lines: walls and obstacles --------------------------------------------
+
+/// Distance from pixel (x, y)'s centre to the segment a–b (pixel coordinates), and where along
+/// it the nearest point lies (u in [0, 1] between the ends).
+struct SegmentDistance {
+    double distance, u;
+};
+SegmentDistance segmentDistance(int x, int y, double ax, double ay, double bx, double by) {
+    const double px = x + 0.5 - ax, py = y + 0.5 - ay, dx = bx - ax, dy = by - ay;
+    const double u = (px * dx + py * dy) / (dx * dx + dy * dy);
+    const double c = std::clamp(u, 0.0, 1.0);
+    return {std::hypot(px - c * dx, py - c * dy), u};
+}
+
+TEST_P(Renderer, ALineCoversItsBandOverTheDisks) {
+    // Scale 2; the line (10, 10)–(90, 40) is pixels (20, 80)–(180, 20), 4 px wide, and runs
+    // through the disk's centre (50, 25).
+    RenderOptions o = options(200, 100, GetParam());
+    o.line_width = 4.0;
+    Frame f = makeFrame({100.0, 50.0}, {{50.0, 25.0, 5.0, 0.5, 0.0}});
+    const Image plain = renderOnce(o, f);
+    f.subject.lines = {{10.0, 10.0, 90.0, 40.0}};
+    FrameMapping m;
+    const Image image = renderOnce(o, f, &m);
+    const double ax = m.pixelX(10.0), ay = m.pixelY(10.0), bx = m.pixelX(90.0), by = m.pixelY(40.0);
+    ASSERT_DOUBLE_EQ(ax, 20.0);
+    ASSERT_DOUBLE_EQ(by, 20.0);
+    const double h = 2.0;
+    int on = 0, off = 0, bad = 0;
+    std::string first;
+    for (int y = 0; y < image.height; ++y) {
+        for (int x = 0; x < image.width; ++x) {
+            const auto [d, u] = segmentDistance(x, y, ax, ay, bx, by);
+            // Well inside the band: the line; beyond it and its square ends: the frame without it.
+            std::optional<Rgba8> want;
+            if (d <= h - 0.25 && u >= 0.0 && u <= 1.0) {
+                want = kLineColour;
+                ++on;
+            } else if (d >= h * std::sqrt(2.0) + 0.25) {
+                want = plain.at(x, y);
+                ++off;
+            }
+            if (want && !(image.at(x, y) == *want)) {
+                if (bad++ == 0) first = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") is " + str(image.at(x, y)) +
+                                        ", expected " + str(*want);
+            }
+        }
+    }
+    EXPECT_EQ(bad, 0) << first;
+    EXPECT_GT(on, 400);  // about 4 × 180 pixels
+    EXPECT_GT(off, 15000);
+    // Drawn over the disk: its centre is on the line; beside the line, the disk's colour.
+    EXPECT_PIXEL(image, 100, 50, kLineColour);
+    EXPECT_PIXEL(image, 100, 58, Colormap::byName("heat").at(0.5));
+    EXPECT_PIXEL(image, 100, 10, kBackgroundColour);
+}
+
+TEST_P(Renderer, WallsLineTheWorldFromInside) {
+    // A 100 × 50 world in a 200 × 200 frame: scale 2, world rows 50…149, letterbox above and below.
+    Scene scene;
+    scene.world_size = {100.0, 50.0};
+    scene.walls.enabled = true;
+    RenderOptions o = options(200, 200, GetParam());
+    o.line_width = 2.0;
+    Frame f = makeFrame(scene.world_size, {{50.0, 25.0, 3.0}});
+    f.subject.lines = wallLines(scene);
+    const Image image = renderOnce(o, f);
+    for (int y : {50, 51, 100, 148, 149}) {
+        EXPECT_PIXEL(image, 0, y, kLineColour);   // left
+        EXPECT_PIXEL(image, 1, y, kLineColour);
+        EXPECT_PIXEL(image, 198, y, kLineColour); // right
+        EXPECT_PIXEL(image, 199, y, kLineColour);
+    }
+    for (int x : {0, 2, 100, 197, 199}) {
+        EXPECT_PIXEL(image, x, 50, kLineColour);  // top
+        EXPECT_PIXEL(image, x, 51, kLineColour);
+        EXPECT_PIXEL(image, x, 148, kLineColour); // bottom
+        EXPECT_PIXEL(image, x, 149, kLineColour);
+        EXPECT_PIXEL(image, x, 49, kLetterboxColour); // nothing outside the world
+        EXPECT_PIXEL(image, x, 150, kLetterboxColour);
+    }
+    for (int y : {55, 100, 145}) {
+        EXPECT_PIXEL(image, 2, y, kBackgroundColour);
+        EXPECT_PIXEL(image, 197, y, kBackgroundColour);
+    }
+    for (int x : {5, 60, 195}) {
+        EXPECT_PIXEL(image, x, 52, kBackgroundColour);
+        EXPECT_PIXEL(image, x, 147, kBackgroundColour);
+    }
+
+    // Left and top only, automatic width (1 px at 200 × 200).
+    scene.walls.sides = {true, false, false, true};
+    f.subject.lines = wallLines(scene);
+    o.line_width = 0.0;
+    const Image two = renderOnce(o, f);
+    EXPECT_PIXEL(two, 0, 100, kLineColour);
+    EXPECT_PIXEL(two, 1, 100, kBackgroundColour);
+    EXPECT_PIXEL(two, 100, 50, kLineColour);
+    EXPECT_PIXEL(two, 100, 51, kBackgroundColour);
+    EXPECT_PIXEL(two, 199, 100, kBackgroundColour);
+    EXPECT_PIXEL(two, 100, 149, kBackgroundColour);
+}
+
+TEST_P(Renderer, LinesAreClippedToTheWorld) {
+    // Letterbox above and below (100 × 50 world in 200 × 200): a vertical line through the world.
+    RenderOptions o = options(200, 200, GetParam());
+    o.line_width = 2.0;
+    Frame f = makeFrame({100.0, 50.0}, {});
+    f.subject.lines = {{50.0, -20.0, 50.0, 70.0}}; // pixel column 100, band columns 99 and 100
+    const Image image = renderOnce(o, f);
+    for (int y : {50, 100, 149}) {
+        EXPECT_PIXEL(image, 99, y, kLineColour);
+        EXPECT_PIXEL(image, 100, y, kLineColour);
+        EXPECT_PIXEL(image, 101, y, kBackgroundColour);
+    }
+    for (int y : {0, 10, 49, 150, 190, 199}) EXPECT_PIXEL(image, 100, y, kLetterboxColour);
+
+    // Letterbox left and right (50 × 100 world in 200 × 100: columns 75…124), a slanted line.
+    Frame tall = makeFrame({50.0, 100.0}, {});
+    tall.subject.lines = {{-100.0, 40.0, 200.0, 60.0}};
+    const Image side = renderOnce(options(200, 100, GetParam()), tall);
+    int lit = 0;
+    for (int y = 0; y < side.height; ++y) {
+        for (int x = 0; x < side.width; ++x) {
+            const bool world = x >= 75 && x < 125;
+            if (!world) {
+                EXPECT_PIXEL(side, x, y, kLetterboxColour);
+            }
+            lit += world && side.at(x, y) == kLineColour;
+        }
+    }
+    EXPECT_GE(lit, 50); // every world column crossed, 1 px wide (automatic at 200 × 100)
+}
+
+TEST_P(Renderer, WithoutLinesTheFrameIsUnchanged) {
+    // Disks and every overlay; lines that miss the world must leave the frame bit for bit as
+    // with none at all (no triangles, nothing drawn).
+    RenderOptions o = options(160, 120, GetParam());
+    o.grid = true;
+    o.outlines = true;
+    o.contacts = true;
+    Frame f = makeFrame({80.0, 40.0}, {{20.0, 20.0, 4.0, 0.3, 0.0}, {27.5, 20.0, 4.0, 0.0, 0.2}, {60.0, 10.0, 2.0, 0.9, 0.0}});
+    f.subject.attractor.enabled = true;
+    f.subject.attractor.path = {{0.0, 40.0, 20.0}};
+    f.subject.attractor.radius = 8.0;
+    const Image none = renderOnce(o, f);
+    f.subject.lines = {{90.0, 0.0, 120.0, 40.0}, {-10.0, -5.0, -1.0, -30.0}, {0.0, 41.0, 80.0, 45.0}};
+    const Image missed = renderOnce(o, f);
+    EXPECT_TRUE(none.rgba == missed.rgba) << "lines outside the world changed the frame";
+    // And a line in the world changes it (the test can tell).
+    f.subject.lines = {{0.0, 39.0, 80.0, 39.0}};
+    const Image drawn = renderOnce(o, f);
+    EXPECT_FALSE(none.rgba == drawn.rgba);
+}
+
 TEST_P(Renderer, DisksTooLargeForASpriteAreStillRound) {
     // Radius 150 px: above llvmpipe's largest point sprite (255 px), so drawn as a quad; a
     // crowd of small disks beside it keeps the binned cells small.
@@ -335,6 +496,12 @@ TEST(RendererErrors, BadRequestsAreConfigErrors) {
     o.colormap = "jet";
     EXPECT_THROW(FrameRenderer::create(o, f.subject), ConfigError);
     o.colormap = "heat";
+    o.line_width = 0.5;
+    EXPECT_THROW(FrameRenderer::create(o, f.subject), ConfigError);
+    o.line_width = 0.0;
+    Frame nan = f;
+    nan.subject.lines = {{0.0, 0.0, std::nan(""), 1.0}};
+    EXPECT_THROW(FrameRenderer::create(o, nan.subject), ConfigError);
     auto renderer = FrameRenderer::create(o, f.subject);
     Snapshot wrong = f.snapshot;
     wrong.position.push_back(1.0);

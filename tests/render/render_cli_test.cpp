@@ -1,8 +1,9 @@
 // `particles render` end to end, run as a user runs it: the MP4 (checked with ffprobe: codec,
 // pixel format, size, frame count), the PNG sequence and the still, `--from` a trajectory written
-// by `particles run` (the same frames as rendering while simulating), and the broken requests —
-// odd size (exit 2), no ffmpeg on PATH, ffmpeg dying mid-way, missing or non-H5MD trajectory, an
-// output folder that cannot exist (exit 1) — none of which may leave a file behind.
+// by `particles run` (the same frames as rendering while simulating), the scene's walls in both,
+// and the broken requests — odd size (exit 2), no ffmpeg on PATH, ffmpeg dying mid-way, missing or
+// non-H5MD trajectory, an output folder that cannot exist (exit 1) — none of which may leave a
+// file behind.
 //
 // Frames are 64 × 48 and the scene has four disks: each render takes well under a second.
 
@@ -219,6 +220,32 @@ TEST_F(RenderCli, FromATrajectoryGivesTheSameFramesAsSimulating) {
     const Result at = run("render --from traj.h5 --still at.png --at 15");
     EXPECT_EQ(at.status, 2) << at.all();
     EXPECT_CONTAINS(at.err, "no frame at that step");
+}
+
+TEST_F(RenderCli, TheScenesWallsAreDrawnLiveAndFromATrajectory) {
+    // 40 × 30 world in 64 × 48 pixels (scale 1.6), walls on all four sides, lines 1 px wide.
+    auto expectWalls = [](const Image& image, bool right, const std::string& what) {
+        const Rgba8 right_colour = right ? kLineColour : kBackgroundColour;
+        EXPECT_EQ(image.at(0, 24), kLineColour) << what << ": left";
+        EXPECT_EQ(image.at(63, 24), right_colour) << what << ": right";
+        EXPECT_EQ(image.at(32, 47), kLineColour) << what << ": bottom";
+        EXPECT_EQ(image.at(32, 0), kLineColour) << what << ": top";
+        EXPECT_EQ(image.at(1, 24), kBackgroundColour) << what << ": inside the left wall";
+        EXPECT_EQ(image.at(5, 5), kBackgroundColour) << what;
+    };
+    const Result live = run("render scene.toml --still live.png --at 0 --threads 1");
+    ASSERT_EQ(live.status, 0) << live.all();
+    expectWalls(readPng(path("live.png")), true, "simulated");
+    // --from takes the walls from the scene the trajectory stores (/parameters/scene), --set too.
+    const Result run_result = run("run scene.toml -o traj.h5 --every 10 -q --threads 1");
+    ASSERT_EQ(run_result.status, 0) << run_result.all();
+    const Result replay = run("render --from traj.h5 --still replay.png --at 0");
+    ASSERT_EQ(replay.status, 0) << replay.all();
+    expectWalls(readPng(path("replay.png")), true, "--from");
+    EXPECT_EQ(readBytes(path("live.png")), readBytes(path("replay.png")));
+    const Result sides = run("render --from traj.h5 --still sides.png --at 0 --set 'walls.sides=[\"left\", \"bottom\", \"top\"]'");
+    ASSERT_EQ(sides.status, 0) << sides.all();
+    expectWalls(readPng(path("sides.png")), false, "--from, no right wall");
 }
 
 TEST_F(RenderCli, CtrlCFinishesTheVideoWithTheFramesSoFar) {

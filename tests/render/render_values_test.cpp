@@ -1,6 +1,6 @@
 // The plain values of the renderer: colour maps, the world-to-frame mapping, the engine's grid
-// geometry, the automatic speed scale, the attractor's path, the disk layouts (binning, tile
-// order, contact pairs) against brute force. No GL here.
+// geometry, the automatic speed scale, the attractor's path, the walls as lines and the lines'
+// triangles, the disk layouts (binning, tile order, contact pairs) against brute force. No GL here.
 
 #include <gtest/gtest.h>
 
@@ -14,6 +14,7 @@
 #include "particles/render.hpp"
 #include "render/disk_layout.hpp"
 #include "render/legend.hpp"
+#include "render/line_layout.hpp"
 
 namespace particles::test {
 namespace {
@@ -123,6 +124,52 @@ TEST(Attractor, PositionIsHeldOutsideItsPath) {
     EXPECT_EQ(attractorPosition(a, 0.0), (std::array<double, 2>{0.0, 0.0}));
     EXPECT_EQ(attractorPosition(a, 2.0), (std::array<double, 2>{5.0, 10.0}));
     EXPECT_EQ(attractorPosition(a, 9.0), (std::array<double, 2>{10.0, 20.0}));
+}
+
+TEST(Lines, WallsAreTheEnabledSidesOfTheWorld) {
+    Scene scene;
+    scene.world_size = {40.0, 30.0};
+    EXPECT_TRUE(wallLines(scene).empty()); // no [walls]
+    scene.walls.enabled = true;
+    using Lines = std::vector<std::array<double, 4>>;
+    EXPECT_EQ(wallLines(scene), (Lines{{0.0, 0.0, 0.0, 30.0}, {40.0, 0.0, 40.0, 30.0}, {0.0, 0.0, 40.0, 0.0}, {0.0, 30.0, 40.0, 30.0}}));
+    scene.walls.sides = {false, true, true, false}; // right, bottom
+    EXPECT_EQ(wallLines(scene), (Lines{{40.0, 0.0, 40.0, 30.0}, {0.0, 0.0, 40.0, 0.0}}));
+}
+
+TEST(Lines, AutomaticWidthIsTwoPixelsAt720p) {
+    EXPECT_EQ(autoLineWidth(1280, 720), 2.0);
+    EXPECT_EQ(autoLineWidth(720, 1280), 2.0);
+    EXPECT_EQ(autoLineWidth(1920, 1080), 3.0);
+    EXPECT_EQ(autoLineWidth(3840, 2160), 6.0);
+    EXPECT_EQ(autoLineWidth(640, 360), 1.0);
+    EXPECT_EQ(autoLineWidth(64, 48), 1.0); // never thinner than a pixel
+}
+
+TEST(Lines, TrianglesStayInTheWorld) {
+    // 100 × 50 world in 200 × 200: world pixels [0, 200) × [50, 150).
+    const FrameMapping m = FrameMapping::fit({100.0, 50.0}, 200, 200);
+    std::vector<detail::Vertex2> out;
+    // Outside: nothing. Touching only the outside of an edge: nothing either.
+    detail::appendLineTriangles({{-5.0, 0.0, -5.0, 50.0}, {0.0, 60.0, 100.0, 80.0}, {120.0, -10.0, 130.0, 60.0}}, {100.0, 50.0}, m, 2.0, out);
+    EXPECT_TRUE(out.empty());
+    // The right wall (x = W): a band [198, 200] × [50, 150], whole inside.
+    detail::appendLineTriangles({{100.0, 0.0, 100.0, 50.0}}, {100.0, 50.0}, m, 2.0, out);
+    ASSERT_EQ(out.size(), 6u);
+    for (const auto& v : out) {
+        EXPECT_TRUE(v.x == 198.0f || v.x == 200.0f) << v.x;
+        EXPECT_TRUE(v.y == 50.0f || v.y == 150.0f) << v.y;
+    }
+    // A long slanted line is cut at the world's edges (to within half a width, the square ends).
+    out.clear();
+    detail::appendLineTriangles({{-1000.0, -1000.0, 1000.0, 1000.0}}, {100.0, 50.0}, m, 4.0, out);
+    ASSERT_EQ(out.size(), 6u);
+    for (const auto& v : out) {
+        EXPECT_GE(v.x, 0.0f - 3.0f);
+        EXPECT_LE(v.x, 200.0f + 3.0f);
+        EXPECT_GE(v.y, 50.0f - 3.0f);
+        EXPECT_LE(v.y, 150.0f + 3.0f);
+    }
 }
 
 TEST(Legend, TickLabels) {

@@ -12,6 +12,14 @@
 ///   pixels whose centre lies within its radius (at least kMinDiskRadiusPx, so that no disk
 ///   vanishes between pixel centres).
 ///
+/// Lines (RenderSubject::lines: the box walls, obstacles)
+///   A line covers the pixels whose centre lies in a band RenderOptions::line_width pixels wide
+///   around its segment, with square ends (half a width beyond each end point). It is clipped to
+///   the world, and its end points are then kept half a width inside the world's pixels, so a
+///   wall on the world's edge shows its whole width inside the world (see render/line_layout.hpp).
+///   Lines are drawn after the disks, so that a wall or an obstacle stays whole where disks press
+///   against it, and before the grid / contact / attractor overlays, which annotate the frame.
+///
 /// Colours
 ///   Each disk has the colour map's colour for speed / max_speed (clamped to [0, 1]), exactly:
 ///   the map is sampled into 8-bit colours on the CPU and the GPU only copies them. Where two
@@ -46,6 +54,10 @@ inline constexpr Rgba8 kOutlineColour{10, 10, 12, 255};     ///< `outlines`: the
 inline constexpr Rgba8 kGridColour{110, 110, 120, 255};     ///< `grid`: cell lines
 inline constexpr Rgba8 kContactColour{255, 255, 255, 255};  ///< `contacts`: centre to centre
 inline constexpr Rgba8 kAttractorColour{255, 0, 255, 255};  ///< the attractor's circle and centre
+/// RenderSubject::lines (walls, obstacles): a light grey, apart from every colour map entry and
+/// from kGridColour. WCAG 2 contrast against kBackgroundColour: relative luminances 0.5800 and
+/// 0.0071, (0.5800 + 0.05) / (0.0071 + 0.05) = 11.0 : 1 (AAA asks for 7 : 1; kGridColour has 3.6).
+inline constexpr Rgba8 kLineColour{200, 200, 205, 255};
 
 /// Smallest drawn disk radius (unit: px): √2/2, so a disk covers at least the pixel its centre
 /// falls in.
@@ -130,14 +142,28 @@ struct RenderOptions {
     bool contacts = false;            ///< a line between the centres of touching disks
     bool legend = true;               ///< colour bar with speed ticks, and the time (frames ≥ 128 × 96)
     DiskMethod method = DiskMethod::Auto;
+    /// Width of RenderSubject::lines (unit: px): ≥ 1, or 0 for autoLineWidth(width, height).
+    double line_width = 0.0;
 };
+
+/// The automatic width of RenderSubject::lines (unit: px): 2 at 1280 × 720, in proportion to the
+/// frame's smaller side (1 at 360, 3 at 1080, 6 at 2160), rounded to whole pixels so that a wall
+/// along a pixel edge covers whole columns or rows; at least 1.
+double autoLineWidth(int width, int height);
 
 /// What stays the same from frame to frame.
 struct RenderSubject {
     std::array<double, 2> world_size{0.0, 0.0};
     std::vector<double> radius;       ///< per particle, id order (unit: m)
     AttractorSettings attractor;      ///< drawn when enabled: circle of its radius at p(t)
+    /// Static straight lines in kLineColour, clipped to the world (see the file comment): the
+    /// scene's walls (wallLines()), line-segment obstacles. Finite numbers; empty draws nothing.
+    std::vector<std::array<double, 4>> lines; ///< x0, y0, x1, y1 (unit: m, world coordinates)
 };
+
+/// The scene's box walls as RenderSubject::lines: one per side in walls.sides (left x = 0, right
+/// x = W, bottom y = 0, top y = H, each the whole side), none when walls are not enabled.
+std::vector<std::array<double, 4>> wallLines(const Scene& scene);
 
 /// The engine's hash grid (HashGrid::configure): cells of side ≥ 2·r_max, at most
 /// max(4N, 1024) of them, whole cells filling the world.

@@ -2,11 +2,13 @@
 //
 // One frame, in order (each stage depends on the one before):
 //   prepare   CPU: sprites (pixel centre, pixel radius, 8-bit colour) of the disks in the frame;
-//             sorted by tile (points) or binned into cells (binned); contact pairs; line lists.
+//             sorted by tile (points) or binned into cells (binned); contact pairs; line lists
+//             (after the grid lines and the subject's line triangles, both made once at creation).
 //   draw      GL: into the renderer's framebuffer object — background and letterbox, the disks,
-//             the big disks as instanced quads, grid / contact / attractor lines — then
-//             glReadPixels. Window y is the image row (row 0 at the top): world y is flipped on
-//             the CPU, so the read-back rows are already in image order, with no flip anywhere.
+//             the big disks as instanced quads, grid lines, the subject's lines (triangles,
+//             scissored to the world), contact / attractor lines — then glReadPixels. Window y
+//             is the image row (row 0 at the top): world y is flipped on the CPU, so the
+//             read-back rows are already in image order, with no flip anywhere.
 //   legend    CPU: colour bar and time, into the read-back image (render/legend.hpp).
 //
 // State that makes llvmpipe slow, and what is done about it (measured with perf/render_bench;
@@ -43,6 +45,7 @@
 #include "render/gl_context.hpp"
 #include "render/gl_functions.hpp"
 #include "render/legend.hpp"
+#include "render/line_layout.hpp"
 
 namespace particles {
 namespace detail {
@@ -189,10 +192,6 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
     return std::chrono::duration<double>(b - a).count();
 }
 
-struct Vertex2 {
-    float x, y;
-};
-
 class GlFrameRenderer final : public FrameRenderer {
 public:
     GlFrameRenderer(const RenderOptions& options, RenderSubject subject)
@@ -211,6 +210,9 @@ public:
         }
         chooseMethod();
         if (m_options.grid) makeGridLines();
+        m_line_begin = m_static_lines.size();
+        const double line_width = m_options.line_width > 0.0 ? m_options.line_width : autoLineWidth(options.width, options.height);
+        appendLineTriangles(m_subject.lines, m_subject.world_size, m_mapping, line_width, m_static_lines);
     }
 
     ~GlFrameRenderer() override {
@@ -462,13 +464,13 @@ private:
         auto row = [&](double y) { return std::clamp(std::floor(m.pixelY(y)), double(m.y0), double(m.y1 - 1)) + 0.5; };
         for (int i = 0; i <= g.cells_x; ++i) {
             const auto x = static_cast<float>(column(i * g.cell_x));
-            m_grid_lines.push_back({x, static_cast<float>(m.y0)});
-            m_grid_lines.push_back({x, static_cast<float>(m.y1)});
+            m_static_lines.push_back({x, static_cast<float>(m.y0)});
+            m_static_lines.push_back({x, static_cast<float>(m.y1)});
         }
         for (int j = 0; j <= g.cells_y; ++j) {
             const auto y = static_cast<float>(row(j * g.cell_y));
-            m_grid_lines.push_back({static_cast<float>(m.x0), y});
-            m_grid_lines.push_back({static_cast<float>(m.x1), y});
+            m_static_lines.push_back({static_cast<float>(m.x0), y});
+            m_static_lines.push_back({static_cast<float>(m.x1), y});
         }
     }
 
@@ -481,7 +483,7 @@ private:
         else
             binSprites(m_sprites, m_options.width, m_options.height, m_r_cut, m_binned, m_big); // texels: in draw()
 
-        m_lines = m_grid_lines;
+        m_lines = m_static_lines; // grid lines, then the subject's line triangles
         m_contact_begin = m_lines.size();
         if (m_options.contacts) {
             findContacts(snapshot.position, m_subject.radius, m_pairs, m_scratch);
@@ -585,16 +587,25 @@ private:
             const GLuint lines = lineProgram();
             gl.UseProgram(lines);
             gl.BindVertexArray(m_line_vao);
+            // In this order: the grid under the walls and obstacles, the annotations on top.
             const struct {
                 std::size_t begin, end;
                 Rgba8 colour;
-            } groups[] = {{0, m_contact_begin, kGridColour},
-                          {m_contact_begin, m_attractor_begin, kContactColour},
-                          {m_attractor_begin, m_lines.size(), kAttractorColour}};
+                GLenum mode;
+            } groups[] = {{0, m_line_begin, kGridColour, GL_LINES},
+                          {m_line_begin, m_contact_begin, kLineColour, GL_TRIANGLES},
+                          {m_contact_begin, m_attractor_begin, kContactColour, GL_LINES},
+                          {m_attractor_begin, m_lines.size(), kAttractorColour, GL_LINES}};
             for (const auto& g : groups) {
                 if (g.end <= g.begin) continue;
                 colour(lines, "u_colour", g.colour);
-                gl.DrawArrays(GL_LINES, static_cast<GLint>(g.begin), static_cast<GLsizei>(g.end - g.begin));
+                const bool clip = g.mode == GL_TRIANGLES; // see render/line_layout.hpp, step 3
+                if (clip) {
+                    gl.Enable(GL_SCISSOR_TEST);
+                    gl.Scissor(m_mapping.x0, m_mapping.y0, m_mapping.x1 - m_mapping.x0, m_mapping.y1 - m_mapping.y0);
+                }
+                gl.DrawArrays(g.mode, static_cast<GLint>(g.begin), static_cast<GLsizei>(g.end - g.begin));
+                if (clip) gl.Disable(GL_SCISSOR_TEST);
             }
         }
         gl.ReadPixels(0, 0, m_options.width, m_options.height, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba.data());
@@ -626,8 +637,9 @@ private:
     std::vector<std::uint32_t> m_scratch;
     BinnedDisks m_binned;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> m_pairs;
-    std::vector<Vertex2> m_grid_lines, m_lines;
-    std::size_t m_contact_begin = 0, m_attractor_begin = 0;
+    /// Made at creation: grid lines [0, m_line_begin), then the subject's line triangles.
+    std::vector<Vertex2> m_static_lines, m_lines;
+    std::size_t m_line_begin = 0, m_contact_begin = 0, m_attractor_begin = 0;
 };
 
 } // namespace
@@ -642,6 +654,11 @@ std::unique_ptr<FrameRenderer> FrameRenderer::create(const RenderOptions& option
     static_cast<void>(Colormap::byName(options.colormap)); // throws for an unknown name
     for (double r : subject.radius)
         if (!std::isfinite(r) || r < 0.0) throw ConfigError("render: every radius must be a finite number >= 0");
+    if (!std::isfinite(options.line_width) || (options.line_width != 0.0 && options.line_width < 1.0))
+        throw ConfigError("render: line_width must be >= 1 px (or 0 for automatic)");
+    for (const auto& line : subject.lines)
+        for (double v : line)
+            if (!std::isfinite(v)) throw ConfigError("render: every line's end points must be finite numbers");
     return std::make_unique<detail::GlFrameRenderer>(options, std::move(subject));
 }
 

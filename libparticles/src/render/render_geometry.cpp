@@ -1,5 +1,5 @@
 // The plain-value parts of particles/render.hpp: frame mapping, images, the engine's grid
-// geometry, the automatic speed scale, method names.
+// geometry, the scene's walls as lines, the automatic speed scale and line width, method names.
 
 #include <algorithm>
 #include <cmath>
@@ -81,6 +81,23 @@ GridGeometry GridGeometry::ofEngine(std::array<double, 2> world_size, const std:
     g.cell_x = width / g.cells_x;
     g.cell_y = height / g.cells_y;
     return g;
+}
+
+double autoLineWidth(int width, int height) {
+    return std::max(1.0, std::round(2.0 * std::min(width, height) / 720.0));
+}
+
+std::vector<std::array<double, 4>> wallLines(const Scene& scene) {
+    std::vector<std::array<double, 4>> lines;
+    if (!scene.walls.enabled) return lines;
+    const double w = scene.world_size[0], h = scene.world_size[1];
+    const std::array<std::array<double, 4>, 4> sides = {{{0.0, 0.0, 0.0, h},  // left
+                                                         {w, 0.0, w, h},      // right
+                                                         {0.0, 0.0, w, 0.0},  // bottom
+                                                         {0.0, h, w, h}}};    // top
+    for (std::size_t k = 0; k < sides.size(); ++k)
+        if (scene.walls.sides[k]) lines.push_back(sides[k]);
+    return lines;
 }
 
 void SpeedScale::add(const Snapshot& snapshot) {

@@ -1,5 +1,5 @@
 #pragma once
-// The subcommands of `particles`. Each returns the process exit status (DESIGN.md): 0 done,
+// The subcommands of `particles`. Each returns the process exit status (docs/design.md): 0 done,
 // 2 bad usage or scene, 3 the simulation went unstable, 1 anything else. Errors are thrown as
 // particles::ConfigError / SimulationError / IoError and mapped to those codes in main.cpp.
 

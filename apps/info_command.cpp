@@ -21,14 +21,14 @@ int infoCommand(const InfoArgs& args) {
     for (const auto& line : sim->pipeline()) fmt::print("  {}\n", line);
 
     const auto& ts = sim->timeStepInfo();
-    fmt::print("\n# time step (NUMERICS.md §1)\n");
+    fmt::print("\n# time step (docs/numerics.md §1)\n");
     fmt::print("  dt                 {:.6g} s ({})\n", ts.dt, ts.dt_auto ? "auto: min(t_c/50, 0.3 dt_crit)" : "set in the scene");
     if (ts.contact_time > 0) {
         fmt::print("  contact time t_c   {:.6g} s ({}, lightest mass {:.6g})\n", ts.contact_time, ts.governing, ts.mass_min);
         fmt::print("  steps per contact  {:.4g}\n", ts.steps_per_contact);
         fmt::print("  dt_crit (pile)     {:.6g} s; dt/dt_crit = {:.3f} (auto stays <= 0.3)\n", ts.dt_critical,
                    ts.dt / ts.dt_critical);
-        fmt::print("  design speed       {:.6g} m/s (overlap 1 % of the smallest radius: 0.01·r_min·omega0, NUMERICS.md H5)\n",
+        fmt::print("  design speed       {:.6g} m/s (overlap 1 % of the smallest radius: 0.01·r_min·omega0, docs/numerics.md H5)\n",
                    ts.design_speed);
         fmt::print("  warning speed      {:.6g} m/s (overlap {:.3g} % = contacts.overlap_warning; the run warns)\n",
                    ts.warning_speed, 100.0 * scene.contacts.overlap_warning);

@@ -1,5 +1,5 @@
 // particles: the command line. Subcommands register themselves from their own files; exit codes
-// (DESIGN.md): 0 done, 2 bad usage or scene, 3 the simulation went unstable, 1 anything else.
+// (docs/design.md): 0 done, 2 bad usage or scene, 3 the simulation went unstable, 1 anything else.
 
 #include <cstdio>
 #include <new>

@@ -1,4 +1,4 @@
-# particles::core — the engine. Links neither HDF5 nor OSMesa (DESIGN.md).
+# particles::core — the engine. Links neither HDF5 nor OSMesa (docs/design.md).
 add_library(particles_core STATIC
   src/core/escape_report.cpp
   src/core/executor.cpp

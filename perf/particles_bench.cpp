@@ -1,5 +1,5 @@
 // particles_bench: whole-step throughput of a scene over backends and thread counts, and a
-// STREAM-style triad measured in the same process for the bandwidth ratio (NUMERICS.md §5).
+// STREAM-style triad measured in the same process for the bandwidth ratio (docs/numerics.md §5).
 //
 //   particles_bench --scene perf/scenes/dense_pile.toml [--from settled.h5] --backend tbb,openmp
 //                   --threads 1,2 --steps 2000 --repeats 5 [--csv out.csv] [--triad]

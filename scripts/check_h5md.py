@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Check that a trajectory written by `particles run` has the H5MD 1.1 layout of DESIGN.md.
+"""Check that a trajectory written by `particles run` has the H5MD 1.1 layout of docs/design.md.
 
 Usage: /usr/bin/python3 scripts/check_h5md.py FILE.h5 [FILE.h5 ...]
 

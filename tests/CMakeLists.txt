@@ -129,7 +129,7 @@ target_compile_definitions(accuracy_tests PRIVATE PARTICLES_BINARY="$<TARGET_FIL
 add_dependencies(accuracy_tests particles)
 gtest_discover_tests(accuracy_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 
-# Hard cases H1–H15 of NUMERICS.md §3 (issue 4): one suite per case (test names contain "Hard"),
+# Hard cases H1–H15 of docs/numerics.md §3 (issue 4): one suite per case (test names contain "Hard"),
 # each from a scene file under hard_cases/scenes/. Every test writes its measured figures to
 # hard_results/<Suite>.<Test>.csv, which scripts/hard-cases-table prints as the README table.
 # PARTICLES_HARD_SMALL=1 (scripts/test.sh, sanitizer builds) shortens the long runs.

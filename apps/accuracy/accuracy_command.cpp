@@ -1,4 +1,4 @@
-// `particles accuracy`: the work-precision study of NUMERICS.md §4 (accuracy/study.hpp).
+// `particles accuracy`: the work-precision study of docs/numerics.md §4 (accuracy/study.hpp).
 //
 //   particles accuracy [-o DIR] [--quick] [--backend B] [--threads T] [--repeats R]
 //                      [--repeat-seconds S] [--scenes S1_pair,…] [--variants float32,…]

@@ -1,5 +1,5 @@
 #pragma once
-// Analytic references of one linear spring-dashpot contact (NUMERICS.md §2.1, §2.2), computed from
+// Analytic references of one linear spring-dashpot contact (docs/numerics.md §2.1, §2.2), computed from
 // the formulas, never typed in, and a standalone RK4 of the same head-on collision: the negative
 // control of §2.4 (a 4th-order method loses its order at the contact's kink).
 

@@ -1,4 +1,4 @@
-// The scenes of NUMERICS.md §4.3, built in code, and how each one's errors are measured.
+// The scenes of docs/numerics.md §4.3, built in code, and how each one's errors are measured.
 //
 //   S1_pair          two equal disks head on, ζ = 0.2, over several impact phases: restitution,
 //                    contact time, max overlap against §2.1 (clamped variants: §2.2)
@@ -15,7 +15,7 @@
 //
 // Units: R = 1, density 1 (m = π), k = 3e4 for contacts and walls, g = 9.81: the column's bottom
 // overlap is about 1 % R, and speeds are set so that collisions overlap about 1 % R (the design
-// speed of NUMERICS.md H5). N_c is counted with the pair contact time (S2: the wall's).
+// speed of docs/numerics.md H5). N_c is counted with the pair contact time (S2: the wall's).
 
 #include <algorithm>
 #include <chrono>
@@ -458,7 +458,7 @@ double floorForce(const Snapshot& s, const std::vector<double>& radius) {
 
 class StaticScenario : public Scenario {
 public:
-    /// column: `count` disks stacked at their static equilibrium (NUMERICS.md §2.6: the overlap of
+    /// column: `count` disks stacked at their static equilibrium (docs/numerics.md §2.6: the overlap of
     /// the i-th contact from the top is i·m·g/k); pile: `count` rows of `count` disks in a hex
     /// stack with touching contacts, falling into their overlaps.
     StaticScenario(bool column, bool quick) : m_column(column) {
@@ -645,7 +645,7 @@ public:
         return manyBodyToml(description(), m_world, m_positions, m_velocities, 0.2, true,
                             "[\"left\", \"right\", \"bottom\", \"top\"]");
     }
-    /// A quarter of the finest dt of the grid (NUMERICS.md §4.3).
+    /// A quarter of the finest dt of the grid (docs/numerics.md §4.3).
     int referenceSteps() const { return 4 * grid(m_quick).back(); }
 
     /// Positions at 5 t_c and 50 t_c.

@@ -1,5 +1,5 @@
 #pragma once
-// `particles accuracy`: the work-precision study (NUMERICS.md §4). Data flow:
+// `particles accuracy`: the work-precision study (docs/numerics.md §4). Data flow:
 //
 //   variants (name → --set strings, data below)  ×  scenarios S1–S5 (scenes built in code, each
 //   with its metrics and steps-per-contact grid)
@@ -25,7 +25,7 @@ namespace particles::app::accuracy {
 
 enum class VariantKind {
     Compare,     ///< a way of computing a step, competing on error and cost
-    Consistency, ///< an integrator that must give the same positions as `base` (NUMERICS.md §2.4)
+    Consistency, ///< an integrator that must give the same positions as `base` (docs/numerics.md §2.4)
     Standalone,  ///< not the engine: the RK4 negative control of S1 (no cost: other code)
 };
 
@@ -134,7 +134,7 @@ struct Spread {
 };
 Spread spread(std::vector<double> values);
 
-/// Statistical observables of an ensemble (NUMERICS.md §4.3 (b)): samples[seed][observable].
+/// Statistical observables of an ensemble (docs/numerics.md §4.3 (b)): samples[seed][observable].
 struct EnsembleStatistics {
     std::vector<double> mean;
     std::vector<double> spread; ///< sample standard deviation over the seeds (n − 1)

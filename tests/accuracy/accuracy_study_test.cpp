@@ -30,7 +30,7 @@ double error(const std::string& scene, const std::string& variant, int n_c, cons
 }
 
 TEST(AccuracyReference, FormulasGiveTheNumericsTables) {
-    // NUMERICS.md §2.2's table (4 printed digits) and §2.1's limits.
+    // docs/numerics.md §2.2's table (4 printed digits) and §2.1's limits.
     struct Row {
         double zeta, e_clamp, e_plain;
     };
@@ -52,7 +52,7 @@ TEST(AccuracyReference, FormulasGiveTheNumericsTables) {
 }
 
 TEST(AccuracyReference, Rk4LosesItsOrderAtTheContact) {
-    // NUMERICS.md §2.4: RK4 is 4th order in e at ζ = 0 but only 2nd at ζ = 0.2 (the dashpot force
+    // docs/numerics.md §2.4: RK4 is 4th order in e at ζ = 0 but only 2nd at ζ = 0.2 (the dashpot force
     // jumps when the contact opens). Errors over 16 impact phases at N_c = 50 and 100.
     auto worst = [](double zeta, int n_c) {
         const double k = 1.0, m = 1.0, omega0 = 1.0, c = dampingFor(zeta, k, m);
@@ -69,12 +69,12 @@ TEST(AccuracyReference, Rk4LosesItsOrderAtTheContact) {
     EXPECT_GT(elastic, 10.0) << "fourth order would halve dt -> 16x";
     EXPECT_GT(damped, 3.0);
     EXPECT_LT(damped, 6.0) << "second order: 4x, not 16x";
-    EXPECT_NEAR(worst(0.2, 100), 4.7e-6, 1.5e-6) << "NUMERICS.md 2.4: 4.7e-6 at N_c = 100";
+    EXPECT_NEAR(worst(0.2, 100), 4.7e-6, 1.5e-6) << "docs/numerics.md 2.4: 4.7e-6 at N_c = 100";
 }
 
 TEST(AccuracyStudy, PairRestitutionIsFirstOrderWithTheLaggedDashpot) {
     // float64, ζ = 0.2: the worst phase's |e error|·N_c is 0.70 (tests/physics/collision_test.cpp,
-    // NUMERICS.md §2.4: first order, about 1.4 % at N_c = 50), and it halves with dt.
+    // docs/numerics.md §2.4: first order, about 1.4 % at N_c = 50), and it halves with dt.
     const double e50 = error("S1_pair", "float64", 50, "restitution");
     const double e100 = error("S1_pair", "float64", 100, "restitution");
     EXPECT_NEAR(e50 * 50, 0.70, 0.1);
@@ -85,7 +85,7 @@ TEST(AccuracyStudy, PairRestitutionIsFirstOrderWithTheLaggedDashpot) {
 
 TEST(AccuracyStudy, ClampedPairConvergesToTheClosedForm) {
     // Clamped e (0.5717 at ζ = 0.2) is 8.6 % above the unclamped one: converging to it within
-    // 1 % proves the study compares each convention with its own reference (NUMERICS.md §2.2).
+    // 1 % proves the study compares each convention with its own reference (docs/numerics.md §2.2).
     const double e50 = error("S1_pair", "float64_clamp", 50, "restitution");
     const double e100 = error("S1_pair", "float64_clamp", 100, "restitution");
     EXPECT_LT(e100, 0.01);
@@ -101,7 +101,7 @@ TEST(AccuracyStudy, WallBounceMatchesTheAnalyticValueWithWallMass) {
 }
 
 TEST(AccuracyStudy, ColumnAtEquilibriumHoldsTheWeightInFloat64) {
-    // NUMERICS.md §2.6: the floor force equals the weight; the equilibrium is a fixed point of
+    // docs/numerics.md §2.6: the floor force equals the weight; the equilibrium is a fixed point of
     // the scheme, so float64 keeps it to round-off and float32 to its own resolution.
     EXPECT_LT(error("S4_column", "float64", 10, "floor_force"), 1e-12);
     EXPECT_LT(error("S4_column", "float64", 10, "residual_ke"), 1e-20);
@@ -109,7 +109,7 @@ TEST(AccuracyStudy, ColumnAtEquilibriumHoldsTheWeightInFloat64) {
 }
 
 TEST(AccuracyStudy, GasEnergyErrorIsSecondOrder) {
-    // Elastic gas: the max energy error over a fixed time falls about as dt² (S3, NUMERICS.md
+    // Elastic gas: the max energy error over a fixed time falls about as dt² (S3, docs/numerics.md
     // §4.3's [chk]: 1.4e-2 at t_c/10 → 1.5e-4 at t_c/50 for its gas).
     const double coarse = error("S3_gas", "float64", 10, "energy"), fine = error("S3_gas", "float64", 50, "energy");
     EXPECT_GT(coarse / fine, 10.0);
@@ -141,7 +141,7 @@ TEST(AccuracyStatistics, SigmaGapIsTheWorstMeanGapInReferenceSpreads) {
 }
 
 TEST(AccuracyStatistics, CollapseEnsembleAgainstItselfAndAgainstWrongGravity) {
-    // NUMERICS.md §4.3 (b) on the quick S5: the float64 ensemble at the reference's own N_c is the
+    // docs/numerics.md §4.3 (b) on the quick S5: the float64 ensemble at the reference's own N_c is the
     // reference ensemble (0 spreads, bit for bit); the same scene with gravity 1.5 times too
     // strong falls and spreads visibly faster than the seeds scatter it.
     auto executor = makeExecutor("serial", 1);
@@ -219,7 +219,7 @@ bool available(const std::string& scene, const std::string& variant) {
 
 TEST(AccuracyStudy, ExtrapolatedDashpotIsSecondOrder) {
     if (!available("S1_pair", "float64_extrapolated")) GTEST_SKIP() << "numerics.dashpot_velocity not in this engine";
-    // NUMERICS.md §2.4: v + a_prev·dt/2 in the dashpot makes e second order (3.7e-4 at N_c = 100).
+    // docs/numerics.md §2.4: v + a_prev·dt/2 in the dashpot makes e second order (3.7e-4 at N_c = 100).
     const double e50 = error("S1_pair", "float64_extrapolated", 50, "restitution");
     const double e100 = error("S1_pair", "float64_extrapolated", 100, "restitution");
     EXPECT_NEAR(e50 / e100, 4.0, 0.6);
@@ -227,7 +227,7 @@ TEST(AccuracyStudy, ExtrapolatedDashpotIsSecondOrder) {
 }
 
 TEST(AccuracyStudy, OtherIntegratorsGiveTheSamePositions) {
-    // NUMERICS.md §2.4: velocity Verlet and symplectic Euler generate position Verlet's positions.
+    // docs/numerics.md §2.4: velocity Verlet and symplectic Euler generate position Verlet's positions.
     for (const char* v : {"velocity_verlet", "symplectic_euler"}) {
         if (!available("S1_pair", v)) GTEST_SKIP() << "numerics.integrator not in this engine";
         StudyOptions o;
@@ -245,7 +245,7 @@ TEST(AccuracyStudy, OtherIntegratorsGiveTheSamePositions) {
 
 TEST(AccuracyStudy, NaiveRsqrtBreaksTheColumnAndTheCancellationFreeOverlapMendsIt) {
     if (!available("S4_column", "float32_rsqrt")) GTEST_SKIP() << "numerics.sqrt not in this engine";
-    // NUMERICS.md H13: δ = S − d with a biased 1/d gives a large force error at δ ≈ 1 % R;
+    // docs/numerics.md H13: δ = S − d with a biased 1/d gives a large force error at δ ≈ 1 % R;
     // δ = (S² − d²)/(S + d) with the same 1/d keeps the floor force within 1e-4 of the weight.
     EXPECT_GT(error("S4_column", "float32_rsqrt", 10, "floor_force"), 1e-2);
     EXPECT_LT(error("S4_column", "float32_rsqrt_cf", 10, "floor_force"), 1e-4);

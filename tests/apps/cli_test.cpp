@@ -1,4 +1,4 @@
-// End-to-end: the `particles` binary run as a user runs it, checked against DESIGN.md's contracts
+// End-to-end: the `particles` binary run as a user runs it, checked against docs/design.md's contracts
 // (command line, exit codes, messages naming file/line/key, trajectory layout, bit-for-bit
 // resume). Every test works in its own temporary folder, removed afterwards.
 //

@@ -1,4 +1,4 @@
-// Bitwise determinism (DESIGN.md, "Striped grid"): the final state is identical, bit for bit, for
+// Bitwise determinism (docs/design.md, "Striped grid"): the final state is identical, bit for bit, for
 // every backend and thread count, and a run restored from a checkpoint continues exactly as the
 // uninterrupted run, in float32 and float64.
 //

@@ -325,7 +325,7 @@ density = 3.0
 
 TEST(Spawn, ListVelocitiesHoldUnderForcesAtStepZero) {
     // With gravity and two overlapping disks pushing apart, the step-centred velocity at step 0
-    // is still v0 (NUMERICS.md H12: d_0 = v0·dt − ½·a_0·dt²).
+    // is still v0 (docs/numerics.md H12: d_0 = v0·dt − ½·a_0·dt²).
     const State s = spawn(world(100, 100) + R"(
 [[particles]]
 spawn = "list"

@@ -266,7 +266,7 @@ void checkLayout(const Layout<Real>& L) {
 
 TEST(HashGrid, AllDisksInOneCellOfALargeWorld) {
     // 300 disks in a 1.6 × 1.6 square of a 1000 × 1000 world: one cell holds everything, every
-    // pair touches (no per-cell capacity, NUMERICS.md H3).
+    // pair touches (no per-cell capacity, docs/numerics.md H3).
     Layout<float> L;
     L.name = "one cell, coarse grid";
     L.width = L.height = 1000.0;

@@ -1,4 +1,4 @@
-// Hard cases of one collision at a time (NUMERICS.md §3): H5 impacts up to the design speed, H6
+// Hard cases of one collision at a time (docs/numerics.md §3): H5 impacts up to the design speed, H6
 // extreme mass and size ratios, H9 the S1 collision far from the origin, H11 the attractive
 // dashpot tail, H14 a Galilean boost and H15 the wall's m_eff = m. Every run starts from
 // h05_pair_impact.toml, h06_mass_ratio.toml or h15_wall_bounce.toml; the tests change speed,

@@ -1,4 +1,4 @@
-// Hard cases that rest on the engine's numerics options (NUMERICS.md §3): H2 the relaxation of
+// Hard cases that rest on the engine's numerics options (docs/numerics.md §3): H2 the relaxation of
 // deep overlaps at spawn ([relax], relaxReport()), H5 the overlap warning beyond the design speed
 // (contacts.overlap_warning, takeWarnings(), TimeStepInfo::design_speed), H12 a dt change in
 // mid-flight (setDt()) and H13 the fast rsqrt variants (numerics.sqrt). Scenes:
@@ -118,7 +118,7 @@ TEST(HardH02DeepOverlap, WithoutRelaxationTheSpawnWarnsAndLaunchesDisks) {
 // H5: beyond the design speed
 
 TEST(HardH05Tunnelling, BeyondTheDesignSpeedTheOverlapWarningNamesThePair) {
-    // Closing speeds 0.1, 1, 2, 5 × R·ω0 (NUMERICS.md H5). δ_max ≈ v/ω0: 0.1 R·ω0 with ζ = 0.2
+    // Closing speeds 0.1, 1, 2, 5 × R·ω0 (docs/numerics.md H5). δ_max ≈ v/ω0: 0.1 R·ω0 with ζ = 0.2
     // stays just below the 10 % R warning; 1 R·ω0 and more reach R and beyond (pass-through).
     const Scene base = hardScene("h05_pair_impact.toml");
     const double radius = base.groups[0].radius_min;

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers of the hard-case suite (NUMERICS.md §3, issue 4): every case starts from a scene file
+// Helpers of the hard-case suite (docs/numerics.md §3, issue 4): every case starts from a scene file
 // under tests/hard_cases/scenes/ (so `particles run` / `particles render` show the same case),
 // changed in code only where a test scans a parameter; every measured figure is also written to
 // a CSV row (case, check, measured, bound) that scripts/hard-cases-table turns into the README

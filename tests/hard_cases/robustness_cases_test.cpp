@@ -1,4 +1,4 @@
-// Hard cases that break naive engines outright (NUMERICS.md §3): H1 coincident centres, H3 crowded
+// Hard cases that break naive engines outright (docs/numerics.md §3): H1 coincident centres, H3 crowded
 // cells against brute force, H4 leaving the box, H9/H12 free fall far from the origin and from
 // rest, H10 NaN/inf detection and an unstable run through the `particles` binary.
 

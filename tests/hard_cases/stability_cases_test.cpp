@@ -1,4 +1,4 @@
-// Stability hard cases (NUMERICS.md §1, §3): H7 locates the stability limit of one contact and of
+// Stability hard cases (docs/numerics.md §1, §3): H7 locates the stability limit of one contact and of
 // the 6×6 hex box by scanning dt (with force_dt) and compares it with §1.2–1.3; H8 runs a confined
 // hex stack undamped for 1e5 steps and lets a damped pile settle under gravity.
 

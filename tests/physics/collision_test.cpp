@@ -1,4 +1,4 @@
-// One collision at a time against the analytic linear spring-dashpot (NUMERICS.md §2): two equal
+// One collision at a time against the analytic linear spring-dashpot (docs/numerics.md §2): two equal
 // disks head on, a disk on a wall, coincident centres (H1) and a Galilean boost (H14).
 //
 // Conventions, stated as §2.2 asks: "unclamped" compares with §2.1 (the contact ends when the
@@ -50,7 +50,7 @@ std::string pair(double a, double b) {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Analytic references (NUMERICS.md §2.1, §2.2)
+// Analytic references (docs/numerics.md §2.1, §2.2)
 
 struct Reference {
     double e;          ///< restitution
@@ -194,7 +194,7 @@ double relative(double got, double want) { return (got - want) / want; }
 // ------------------------------------------------------------------------------------------------
 
 TEST(CollisionReference, ClampedClosedFormMatchesTheNumericsTable) {
-    // NUMERICS.md §2.2 table: e_clamp, t_f/t_c and the plain e, to its 4 printed digits.
+    // docs/numerics.md §2.2 table: e_clamp, t_f/t_c and the plain e, to its 4 printed digits.
     struct Row {
         double zeta, e_clamp, tf_over_tc, e_plain;
     };
@@ -213,7 +213,7 @@ TEST(CollisionReference, ClampedClosedFormMatchesTheNumericsTable) {
     EXPECT_NEAR(c0.t_c, kPi / pairOmega0(), 1e-15);
 }
 
-// Tolerances from the first-order error of the lagged dashpot (NUMERICS.md §2.4: e and t_c are
+// Tolerances from the first-order error of the lagged dashpot (docs/numerics.md §2.4: e and t_c are
 // first order at ζ > 0; at ζ = 0 the e error is third order and the t_c error second order,
 // 0.41/N_c², i.e. 4.1e-5 at N_c = 100 as the table says). Write each error as C/N_c:
 //  - t_c: a clean bias, the same at every impact phase (t_c comes out short). C_t = 0.31 at

@@ -1,4 +1,4 @@
-// A disk gas in a box (NUMERICS.md §4.3 S3, H8): undamped it keeps its energy over 1e5 steps at
+// A disk gas in a box (docs/numerics.md §4.3 S3, H8): undamped it keeps its energy over 1e5 steps at
 // the default dt; damped it loses it; and every backend × thread count gives the same bits.
 
 #include <gtest/gtest.h>

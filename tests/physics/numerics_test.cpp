@@ -1,5 +1,5 @@
 // The engine's method options ([numerics]), the relaxation phase ([relax]), the overlap warning
-// and time-corrected dt changes, each against what NUMERICS.md predicts for it.
+// and time-corrected dt changes, each against what docs/numerics.md predicts for it.
 
 #include <gtest/gtest.h>
 
@@ -97,7 +97,7 @@ TEST(NumericsSqrt, FastRsqrtErrorIsTheQuakeBound) {
         EXPECT_GT(eta64, -1.8e-3);
     }
     EXPECT_GT(worst, -1.8e-3);
-    EXPECT_LT(worst, -1.6e-3); // the bound is reached, so the error is the one NUMERICS.md names
+    EXPECT_LT(worst, -1.6e-3); // the bound is reached, so the error is the one docs/numerics.md names
 }
 
 TEST(NumericsSqrt, OverlapErrorAtOnePercentOfTheRadius) {
@@ -119,7 +119,7 @@ TEST(NumericsSqrt, OverlapErrorAtOnePercentOfTheRadius) {
         worst_newton = std::max(worst_newton, err(detail::contactGeometry<SqrtMode::RsqrtNewton>(rx, ry, d2, 2.0f, 0, 1)));
     }
     EXPECT_LT(worst_exact, 1e-5);
-    EXPECT_GT(worst_naive, 0.10); // NUMERICS.md H13: about 35 % at δ = 1 % R
+    EXPECT_GT(worst_naive, 0.10); // docs/numerics.md H13: about 35 % at δ = 1 % R
     EXPECT_LT(worst_naive, 0.40);
     EXPECT_LT(worst_free, 1.0e-3);
     EXPECT_LT(worst_newton, 2e-3);
@@ -135,7 +135,7 @@ TEST(NumericsSqrt, CancellationFreeRsqrtKeepsRestitution) {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Integrators and state forms (NUMERICS.md §2.4: the same positions)
+// Integrators and state forms (docs/numerics.md §2.4: the same positions)
 
 std::string gasScene(const std::string& precision) {
     return "[world]\nsize = [40.0, 40.0]\n[time]\nprecision = \"" + precision +
@@ -190,7 +190,7 @@ TEST(NumericsState, AbsoluteFloat32SwallowsGravityFarFromTheOrigin) {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Dashpot velocity (NUMERICS.md §1.2, §2.4)
+// Dashpot velocity (docs/numerics.md §1.2, §2.4)
 
 TEST(NumericsDashpot, ExtrapolatedVelocityIsSecondOrderInRestitution) {
     const double zeta = 0.2;

@@ -1,4 +1,4 @@
-// Statics and free flight with exact answers: a resting column (NUMERICS.md §2.6), free fall far
+// Statics and free flight with exact answers: a resting column (docs/numerics.md §2.6), free fall far
 // from the origin in float32 (H9) and the start-up from a velocity (H12).
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 /// Exceptions thrown at the library's API boundary. Parallel tasks never throw: they record
 /// conditions that the caller checks after each phase and turns into one of these.
 ///
-/// The command line maps them to exit codes (DESIGN.md): ConfigError → 2, SimulationError → 3,
+/// The command line maps them to exit codes (docs/design.md): ConfigError → 2, SimulationError → 3,
 /// IoError and anything else → 1.
 
 #include <cstdint>

@@ -1,7 +1,7 @@
 #pragma once
 /// H5MD 1.1 trajectories (target particles::h5md; the core does not link HDF5).
 ///
-/// Layout (DESIGN.md, "Trajectory file"):
+/// Layout (docs/design.md, "Trajectory file"):
 ///   /h5md                      version = [1, 1]; author/name; creator/name = "particles", version
 ///   /particles/all/box         dimension = 2, boundary = ["none", "none"], edges = [W, H]
 ///   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable)

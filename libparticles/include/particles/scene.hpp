@@ -1,5 +1,5 @@
 #pragma once
-/// The scene: plain values parsed and validated from a TOML file (DESIGN.md, "Scene file").
+/// The scene: plain values parsed and validated from a TOML file (docs/design.md, "Scene file").
 ///
 /// Every optional table is an effect; `enabled == false` means the scene does not name it and the
 /// pipeline will not contain it at all. Units are SI-like but free: lengths in world units (m),
@@ -15,7 +15,7 @@
 namespace particles {
 
 /// Mixed: positions in float64, everything else (displacements, forces, radii, masses) in
-/// float32, so positions keep their digits far from the origin (NUMERICS.md H9, H14).
+/// float32, so positions keep their digits far from the origin (docs/numerics.md H9, H14).
 enum class Precision { Float32, Float64, Mixed };
 enum class SpawnKind { Lattice, Hex, Random, List, File };
 
@@ -37,7 +37,7 @@ struct ParticleGroup {
 };
 
 struct TimeSettings {
-    bool dt_auto = true;               ///< dt from the stiffest, lightest contact (NUMERICS.md §1.4)
+    bool dt_auto = true;               ///< dt from the stiffest, lightest contact (docs/numerics.md §1.4)
     double dt = 0.0;                   ///< (unit: s) used when dt_auto is false
     std::int64_t steps = 1000;         ///< default run length
     Precision precision = Precision::Float32;
@@ -54,8 +54,8 @@ struct ContactSettings {
     bool enabled = false;
     double stiffness = 1e5;   ///< k (unit: N/m)
     double damping = 0.0;     ///< c (unit: N·s/m)
-    bool clamp = false;       ///< cut the attractive tail: F = max(F, 0) (NUMERICS.md §2.2)
-    /// Warn when an overlap exceeds this fraction of the smallest radius (NUMERICS.md H5): the
+    bool clamp = false;       ///< cut the attractive tail: F = max(F, 0) (docs/numerics.md §2.2)
+    /// Warn when an overlap exceeds this fraction of the smallest radius (docs/numerics.md H5): the
     /// contact is then beyond its design speed and close to passing through.
     double overlap_warning = 0.1;
 };
@@ -90,7 +90,7 @@ struct VelocityThresholdSettings {
     double min_speed = 0.0;   ///< (unit: m/s)
 };
 
-/// How a step is computed (NUMERICS.md §4.2). Not an effect: the defaults are the engine's own
+/// How a step is computed (docs/numerics.md §4.2). Not an effect: the defaults are the engine's own
 /// method, and the other levels exist to measure what accuracy costs (`particles accuracy`) and to
 /// reproduce the seed's failures (H9, H13).
 enum class StateForm { Displacement, Absolute };
@@ -104,7 +104,7 @@ struct NumericsSettings {
     /// x − x_prev loses digits far from the origin in float32.
     StateForm state = StateForm::Displacement;
     /// lagged: the dashpot sees (x − x_prev)/dt; extrapolated: + ½·a_prev·dt (second order in e,
-    /// smaller stable range, NUMERICS.md §1.2).
+    /// smaller stable range, docs/numerics.md §1.2).
     DashpotVelocity dashpot_velocity = DashpotVelocity::Lagged;
     /// exact: sqrt and δ = (S² − d²)/(S + d). rsqrt: 1/d from the bit trick with one Newton step
     /// (relative error ≤ 1.75e-3) and δ = S − d, the seed's way; rsqrt_cancellation_free: the
@@ -115,11 +115,11 @@ struct NumericsSettings {
     CollisionResponse response = CollisionResponse::Force;
     /// position_verlet (x, d); velocity_verlet (x, v: kick, drift, force, kick); symplectic_euler
     /// (x, v: v += a·dt, x += v·dt). The three give the same positions up to round-off
-    /// (NUMERICS.md §2.4).
+    /// (docs/numerics.md §2.4).
     Integrator integrator = Integrator::PositionVerlet;
 };
 
-/// Relaxation of deep overlaps before step 0 (NUMERICS.md H2): overdamped steps, x += a·dt² with
+/// Relaxation of deep overlaps before step 0 (docs/numerics.md H2): overdamped steps, x += a·dt² with
 /// the displacement capped at max_speed·dt, until the largest overlap is at most
 /// max_overlap × the smallest radius. Velocities are then the spawned ones.
 struct RelaxSettings {
@@ -186,7 +186,7 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
 
 /// The resolved scene (every default filled in) as TOML text. parseScene() of this text gives
 /// back an equal Scene, bit for bit in every number (source, base_dir and locations aside).
-/// Sections come in DESIGN.md's order; disabled effects are absent; dt and max_speed are "auto"
+/// Sections come in docs/design.md's order; disabled effects are absent; dt and max_speed are "auto"
 /// or their number; group files are absolute. Keys that only take a value > 0 and whose default
 /// means "automatic" (particles.spacing = 0, a file group's count = 0) are written as absent.
 std::string sceneToToml(const Scene& scene);

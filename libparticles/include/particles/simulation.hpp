@@ -18,7 +18,7 @@
 
 namespace particles {
 
-/// Whole-system observables at one step (DESIGN.md, /observables).
+/// Whole-system observables at one step (docs/design.md, /observables).
 struct Observables {
     double kinetic_energy = 0.0;   ///< Σ ½ m v² with the step-centred velocity (unit: J)
     double potential_energy = 0.0; ///< springs of contacts and walls, and gravity (unit: J)
@@ -56,7 +56,7 @@ struct Checkpoint {
     std::vector<double> prev_ax, prev_ay;
 };
 
-/// What the relaxation phase ([relax], NUMERICS.md H2) did before step 0.
+/// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.
 struct RelaxReport {
     bool ran = false;
     bool converged = false;
@@ -106,7 +106,7 @@ struct PhaseTimes {
     }
 };
 
-/// Time-step analysis (NUMERICS.md §1).
+/// Time-step analysis (docs/numerics.md §1).
 struct TimeStepInfo {
     double dt = 0.0;                 ///< the step in use
     bool dt_auto = true;
@@ -118,7 +118,7 @@ struct TimeStepInfo {
     double radius_max = 0.0;
     double radius_min = 0.0;
     /// Impact speed at which the stiffest, lightest contact overlaps by 1 % of the smallest radius
-    /// (δ_max ≈ v/ω0, NUMERICS.md H5): 0.01·R_min·ω0. 0 without contacts or walls.
+    /// (δ_max ≈ v/ω0, docs/numerics.md H5): 0.01·R_min·ω0. 0 without contacts or walls.
     double design_speed = 0.0;
     /// The same for contacts.overlap_warning × R_min: faster impacts raise the overlap warning.
     double warning_speed = 0.0;
@@ -180,7 +180,7 @@ public:
                                               const SimulationOptions& options,
                                               std::vector<std::string>* warnings = nullptr);
 
-    /// Changes the time step between steps (NUMERICS.md H12, time-corrected Verlet): the state is
+    /// Changes the time step between steps (docs/numerics.md H12, time-corrected Verlet): the state is
     /// rescaled so the step-centred velocity is continuous. Throws ConfigError above the stable
     /// limit unless the simulation was created with force_dt.
     virtual void setDt(double dt) = 0;

@@ -3,8 +3,8 @@
 //
 // Layout (all arrays have size() entries, indexed by slot `index`):
 //   x, y     position (unit: m), of type Pos: Real, or double under precision "mixed" (float32
-//            elsewhere), which keeps positions exact far from the origin (NUMERICS.md H9, H14)
-//   dx, dy   displacement over the last step, x − x_prev (NUMERICS.md H9: storing x_prev instead
+//            elsewhere), which keeps positions exact far from the origin (docs/numerics.md H9, H14)
+//   dx, dy   displacement over the last step, x − x_prev (docs/numerics.md H9: storing x_prev instead
 //            loses a·dt² to round-off far from the origin in float32)
 //   ax, ay   acceleration from forces (contacts, walls, drag, attractor); gravity is a constant
 //            folded into the integrator and is not stored

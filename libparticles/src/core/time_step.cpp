@@ -11,7 +11,7 @@ namespace particles::detail {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kStepsPerContact = 50.0; // MercuryDPM's t_c/50 (NUMERICS.md §1.4)
+constexpr double kStepsPerContact = 50.0; // MercuryDPM's t_c/50 (docs/numerics.md §1.4)
 constexpr double kCeilingFraction = 0.3;
 
 std::string fmt(double v) {
@@ -97,7 +97,7 @@ TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSprin
             const std::string msg = scene.time.dt_where.str() + ": dt = " + fmt(info.dt) +
                                     " s is above the stable limit " + fmt(dt_crit) +
                                     " s of a dense pile with this stiffness, damping and lightest mass " +
-                                    fmt(mass_min) + " (NUMERICS.md §1.3); dt = \"auto\" gives " +
+                                    fmt(mass_min) + " (docs/numerics.md §1.3); dt = \"auto\" gives " +
                                     fmt(std::min(t_c / kStepsPerContact, kCeilingFraction * dt_crit)) + " s";
             if (!force) throw ConfigError(msg + ", or pass --force to run anyway");
             if (warnings) warnings->push_back(msg + "; running anyway (--force)");

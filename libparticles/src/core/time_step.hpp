@@ -1,5 +1,5 @@
 #pragma once
-// Time-step rules of NUMERICS.md §1.
+// Time-step rules of docs/numerics.md §1.
 //
 //   contact time   t_c = π/ω_d, ω_d = ω0·√(1−ζ²), ω0 = √(k/m_eff), ζ = c/(2√(k·m_eff))
 //                  m_eff = m/2 for an equal disk pair, m for a disk on a wall (infinite mass)

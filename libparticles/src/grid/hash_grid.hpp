@@ -11,7 +11,7 @@
 //
 // Tables. cell_start[c] … cell_start[c+1] index `items`, the particle slots of cell c in
 // increasing slot order (a stable sort). There is no per-cell capacity: a cell holding every disk
-// is slow, never wrong (NUMERICS.md H3).
+// is slow, never wrong (docs/numerics.md H3).
 //
 // Build, in parallel and deterministic: (1) per fixed-size chunk of particles, the cell of each
 // particle and a histogram over stripes; (2) an exclusive scan over (stripe, chunk); (3) a scatter

@@ -1,4 +1,4 @@
-// H5MD 1.1 trajectory writer (DESIGN.md, "Trajectory file"), with the checkpoint group that
+// H5MD 1.1 trajectory writer (docs/design.md, "Trajectory file"), with the checkpoint group that
 // `run --resume` continues from.
 //
 // File layout written here (N particles, F frames):

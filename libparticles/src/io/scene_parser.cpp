@@ -1,5 +1,5 @@
 // Scene parser: TOML text → validated Scene, and the resolved Scene back to TOML
-// (DESIGN.md, "Scene file (TOML)"). The tables themselves live in scene/, one file each, listed in
+// (docs/design.md, "Scene file (TOML)"). The tables themselves live in scene/, one file each, listed in
 // the registry scene/scene_tables.cpp; this file holds the entry points and the stages around them.
 //
 // Stages, in order:

@@ -1,5 +1,5 @@
 #pragma once
-// Position Verlet in displacement form (NUMERICS.md H9, H12):
+// Position Verlet in displacement form (docs/numerics.md H9, H12):
 //
 //   d_{n+1} = d_n + (a_n + g)·dt²,   x_{n+1} = x_n + d_{n+1},   d = x − x_prev
 //
@@ -7,7 +7,7 @@
 // resting disk at height 3 with dt = 1e-4 would otherwise never start falling.
 // Start-up from a velocity v0 (H12): d_0 = v0·dt − ½·a_0·dt², so x_1 = x_0 + v0·dt + ½·a_0·dt².
 // Reported velocity (step-centred, as velocity Verlet's): v_n = d_n/dt + ½·a_n·dt.
-// The dashpot and drag see the lagged velocity d_n/dt (NUMERICS.md §2.4: first order in e).
+// The dashpot and drag see the lagged velocity d_n/dt (docs/numerics.md §2.4: first order in e).
 
 #include <type_traits>
 #include <Eigen/Core>

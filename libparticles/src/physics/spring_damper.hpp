@@ -5,13 +5,13 @@
 //
 //   k  stiffness (unit: N/m), c  damping (unit: N·s/m), δ  overlap (unit: m),
 //   v_n = (v_j − v_i)·n with the lagged velocity v = (x − x_prev)/dt (unit: m/s).
-//   With clamp, F = max(F, 0): no attractive tail at the end of a contact (NUMERICS.md §2.2).
+//   With clamp, F = max(F, 0): no attractive tail at the end of a contact (docs/numerics.md §2.2).
 //
-// Overlap without cancellation (NUMERICS.md H13): δ = (S² − d²)/(S + d) with S = r_i + r_j, not
+// Overlap without cancellation (docs/numerics.md H13): δ = (S² − d²)/(S + d) with S = r_i + r_j, not
 // S − d: the small difference of two large numbers loses digits; this form keeps a relative error
 // of about that of d itself.
 //
-// Coincident centres (NUMERICS.md H1): below d² = 1e-12·S² the normal n = r/d is 0/0. The pair
+// Coincident centres (docs/numerics.md H1): below d² = 1e-12·S² the normal n = r/d is 0/0. The pair
 // then gets a fixed pseudo-random direction from its two ids (the same every run, on every
 // backend), oriented from the lower id to the higher, and δ = S; it separates like any contact.
 
@@ -25,7 +25,7 @@
 namespace particles::detail {
 
 /// 1/√x from the bit trick (magic constant, Lomont's for float, its 64-bit analogue for double)
-/// and one Newton step: relative error ≤ 1.75e-3, always an underestimate (NUMERICS.md H13).
+/// and one Newton step: relative error ≤ 1.75e-3, always an underestimate (docs/numerics.md H13).
 inline float fastRsqrt(float x) {
     const float y = std::bit_cast<float>(0x5f3759dfu - (std::bit_cast<std::uint32_t>(x) >> 1));
     return y * (1.5f - 0.5f * x * y * y);

@@ -24,7 +24,7 @@ extern const SceneTable kRenderTable;
 
 namespace {
 
-// Read and written in this one order, DESIGN.md's: world before particles (a group's default
+// Read and written in this one order, docs/design.md's: world before particles (a group's default
 // region is the world), time before numerics (stateConflict reads time.precision).
 constexpr const SceneTable* kTables[] = {
     &kWorldTable,

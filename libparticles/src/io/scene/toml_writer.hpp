@@ -1,7 +1,7 @@
 #pragma once
 /// Writing a resolved scene as TOML by hand (sceneToToml, io/scene_parser.cpp): each table's
 /// writer (scene/*_table.cpp) appends its section, in the registry's order (scene_tables.cpp),
-/// which is that of DESIGN.md; a toml::table is a sorted map and would print [attractor] before
+/// which is that of docs/design.md; a toml::table is a sorted map and would print [attractor] before
 /// [world]. Numbers go through detail::formatTomlFloat() (see its comment for why not toml++'s
 /// printer), strings through detail::quoteTomlString().
 

@@ -321,6 +321,7 @@ int renderCommand(const RenderArgs& args) {
     // The scene's static geometry, from the scene file or, with --from, the scene the
     // trajectory stores (world size from its box): the walls, then the obstacles.
     subject.lines = wallLines(scene);
+    for (const auto& s : scene.segments) subject.lines.push_back({s.from[0], s.from[1], s.to[0], s.to[1]});
     auto renderer = FrameRenderer::create(options, std::move(subject));
 
     // --- draw --------------------------------------------------------------------------------

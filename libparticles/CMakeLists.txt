@@ -12,6 +12,7 @@ add_library(particles_core STATIC
   src/effects/contacts.cpp
   src/effects/drag.cpp
   src/effects/gravity.cpp
+  src/effects/segments.cpp
   src/effects/walls.cpp
   src/exec/serial.cpp
   src/grid/hash_grid.cpp
@@ -27,6 +28,7 @@ add_library(particles_core STATIC
   src/io/scene/relax_table.cpp
   src/io/scene/render_table.cpp
   src/io/scene/scene_tables.cpp
+  src/io/scene/segments_table.cpp
   src/io/scene/table_reader.cpp
   src/io/scene/time_table.cpp
   src/io/scene/toml_writer.cpp

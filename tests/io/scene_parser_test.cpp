@@ -801,7 +801,8 @@ TEST(SceneOverrides, ErrorsInOverriddenValuesNameTheOverride) {
               "--set attractor.radius=5: attractor.path: missing required key");
     EXPECT_EQ(configError(kMinimal, {"magnets.strength=5"}),
               "--set magnets.strength=5: magnets: unknown table (expected one of: world, time, "
-              "particles, gravity, contacts, walls, drag, attractor, velocity_threshold, numerics, relax, output, "
+              "particles, gravity, contacts, walls, segments, drag, attractor, velocity_threshold, numerics, relax, "
+              "output, "
               "render)");
     // An element inside an overridden array.
     EXPECT_EQ(configError(kMinimal, {"world.size=[10, nan]"}),

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "particles/segment.hpp"
 #include "particles/source_location.hpp"
 
 namespace particles {
@@ -153,6 +154,7 @@ struct Scene {
     GravitySettings gravity;
     ContactSettings contacts;
     WallSettings walls;
+    std::vector<SegmentWall> segments; ///< [[segments]], in scene order
     DragSettings drag;
     AttractorSettings attractor;
     VelocityThresholdSettings velocity_threshold;

@@ -13,8 +13,7 @@ std::size_t bytesPerParticle(const Scene& scene) {
     const std::size_t real = scene.time.precision == Precision::Float64 ? 8 : 4;
     const std::size_t pos = scene.time.precision == Precision::Float32 ? 4 : 8;
     std::size_t b = 2 * pos + 4 * real + 2 * 4; // x, y, dx, dy, radius, inv_mass; id maps
-    const bool accel = scene.contacts.enabled || scene.walls.enabled || scene.drag.enabled || scene.attractor.enabled;
-    if (accel) b += 2 * real;                   // ax, ay
+    if (!buildEffects<float, float>(scene).empty()) b += 2 * real; // ax, ay (cheap: effects size their tables lazily)
     if (scene.contacts.enabled) b += ContactsEffect<float, float, SqrtMode::Exact, false>::bytesPerParticle(real, pos);
     return b;
 }
@@ -22,6 +21,7 @@ std::size_t bytesPerParticle(const Scene& scene) {
 std::vector<ObstacleSpring> obstacleSprings(const Scene& scene) {
     std::vector<ObstacleSpring> springs;
     if (scene.walls.enabled) springs.push_back({scene.walls.stiffness, scene.walls.damping, "wall"});
+    for (const SegmentWall& w : scene.segments) springs.push_back({w.stiffness, w.damping, "segment wall"});
     return springs;
 }
 

@@ -10,6 +10,7 @@
 //               arrays are permuted by cell                            (with contacts only)
 //   contacts    effects/contacts.hpp                                    depends on: grid
 //   walls       effects/walls.hpp
+//   segments    effects/segments.hpp
 //   drag        effects/drag.hpp
 //   attractor   effects/attractor.hpp
 // Adding an effect: its file under effects/, its table under io/scene/, and one line here.
@@ -22,6 +23,7 @@
 #include "effects/contacts.hpp"
 #include "effects/drag.hpp"
 #include "effects/effect.hpp"
+#include "effects/segments.hpp"
 #include "core/time_step.hpp"
 #include "effects/walls.hpp"
 #include "particles/scene.hpp"
@@ -57,6 +59,7 @@ EffectList<Real, Pos> buildEffects(const Scene& s) {
     EffectList<Real, Pos> effects;
     if (s.contacts.enabled) effects.push_back(makeContacts<Real, Pos>(s));
     if (s.walls.enabled) effects.push_back(std::make_unique<WallsEffect<Real, Pos>>(s.walls, s.world_size));
+    if (!s.segments.empty()) effects.push_back(std::make_unique<SegmentsEffect<Real, Pos>>(s.segments, s.world_size));
     if (s.drag.enabled) effects.push_back(std::make_unique<DragEffect<Real, Pos>>(s.drag));
     if (s.attractor.enabled) effects.push_back(std::make_unique<AttractorEffect<Real, Pos>>(s.attractor));
     return effects;

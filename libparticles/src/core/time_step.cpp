@@ -89,7 +89,7 @@ TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSprin
     if (scene.time.dt_auto) {
         if (!std::isfinite(t_c))
             throw ConfigError(scene.time.dt_where.str() +
-                              ": dt = \"auto\" needs [contacts] or [walls] to set a time scale; give a number");
+                              ": dt = \"auto\" needs [contacts], [walls] or [[segments]] to set a time scale; give a number");
         info.dt = std::min(t_c / kStepsPerContact, kCeilingFraction * dt_crit);
     } else {
         info.dt = scene.time.dt;

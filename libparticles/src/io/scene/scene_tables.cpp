@@ -14,6 +14,7 @@ extern const SceneTable kParticlesTable;
 extern const SceneTable kGravityTable;
 extern const SceneTable kContactsTable;
 extern const SceneTable kWallsTable;
+extern const SceneTable kSegmentsTable;
 extern const SceneTable kDragTable;
 extern const SceneTable kAttractorTable;
 extern const SceneTable kVelocityThresholdTable;
@@ -33,6 +34,7 @@ constexpr const SceneTable* kTables[] = {
     &kGravityTable,
     &kContactsTable,
     &kWallsTable,
+    &kSegmentsTable,
     &kDragTable,
     &kAttractorTable,
     &kVelocityThresholdTable,

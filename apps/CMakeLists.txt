@@ -21,6 +21,8 @@ add_executable(particles
 )
 target_include_directories(particles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(particles PRIVATE particles::core particles::h5md CLI11::CLI11 fmt::fmt)
+# The plot scripts of the source tree, found by a build tree anywhere (apps/plot_scripts.hpp).
+target_compile_definitions(particles PRIVATE PARTICLES_SOURCE_SCRIPTS="${PROJECT_SOURCE_DIR}/scripts")
 # `render` needs particles::render (OSMesa); with PARTICLES_WITH_RENDER=OFF the command is absent.
 if(TARGET particles::render)
   target_link_libraries(particles PRIVATE particles::render)

@@ -25,6 +25,10 @@ inline std::filesystem::path findScript(const std::string& name, const char* env
         const fs::path candidate = dir / "scripts" / name;
         if (fs::exists(candidate, ec)) return candidate;
     }
+#ifdef PARTICLES_SOURCE_SCRIPTS
+    // A build tree outside the source tree (cmake -S . -B /elsewhere): the sources it was built from.
+    if (const fs::path built_from = fs::path(PARTICLES_SOURCE_SCRIPTS) / name; fs::exists(built_from, ec)) return built_from;
+#endif
     return {};
 }
 

@@ -1,10 +1,11 @@
-// `particles render`: speed-coloured frames drawn offline (OSMesa), written as an H.264 MP4 through
-// ffmpeg, as numbered PNG files, or as one still; from a simulation run on the fly or from an
-// H5MD trajectory (--from).
+// `particles render`: frames coloured by speed (or group, id, force) drawn offline (OSMesa),
+// written as an H.264 MP4 through ffmpeg, as numbered PNG files, or as one still; from a
+// simulation run on the fly or from an H5MD trajectory (--from).
 //
 // Order of work, so that a bad request never leaves a file behind: every option, the scene, the
-// trajectory, the output's folder and ffmpeg are checked first; the colour scale is fixed (a
-// pre-roll over the first frames, then the simulation is restored bit for bit); only then is the
+// trajectory, the output's folder and ffmpeg are checked first; the colour scale is fixed (over
+// the frames in the first tenth of the video's simulated time, one rule for both sources: a
+// pre-roll when simulating, then the simulation is restored bit for bit); only then is the
 // output opened. Frames are simulated and drawn on this thread while the sink's thread encodes
 // the previous one.
 
@@ -19,6 +20,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -48,6 +50,7 @@ struct RenderArgs {
     std::optional<int> width, height;
     double fps = 30.0;
     std::string overlays;
+    std::string color_by;
     std::string method = "auto";
     bool no_legend = false;
     bool quiet = false;
@@ -107,46 +110,86 @@ bool has(const std::vector<std::string>& list, const char* item) {
     return std::find(list.begin(), list.end(), item) != list.end();
 }
 
+/// The frames that set the automatic scales (scaleWindowFrames), for the summary.
+struct ScaleWindow {
+    std::size_t frames = 0;
+    std::int64_t first_step = 0, last_step = 0;
+    double first_time = 0.0, last_time = 0.0;
+};
+
+/// |F| = |a| / inv_mass of every disk, id order, from the engine's state: a is the acceleration
+/// the engine last computed from contacts, walls, drag and the attractor — gravity is added in
+/// the update and is not in it (Simulation::checkpoint(), ax, ay).
+void forcesOf(const Simulation& sim, Checkpoint& scratch, std::vector<double>& out) {
+    sim.checkpoint(scratch);
+    out.assign(scratch.id.size(), 0.0);
+    for (std::size_t i = 0; i < scratch.id.size(); ++i)
+        out[static_cast<std::size_t>(scratch.id[i])] = std::hypot(scratch.ax[i], scratch.ay[i]) / scratch.inv_mass[i];
+}
+
 /// Where the frames come from: a simulation advanced to each frame's step, or a trajectory.
 class FrameSource {
 public:
     virtual ~FrameSource() = default;
     virtual std::int64_t count() const = 0;
     virtual std::int64_t stepOf(std::int64_t frame) const = 0;
-    /// Frame `frame`; frames are asked for in increasing order after prepareScale().
-    virtual void get(std::int64_t frame, Snapshot& out) = 0;
-    /// The automatic colour scale from the first SpeedScale::kAutoScaleFrames frames of the
-    /// render (or its video, for a still), leaving the source as it was.
-    virtual SpeedScale prepareScale(std::int64_t frames) = 0;
+    /// Frame `frame`, and each disk's |F| when `force` is given; frames are asked for in
+    /// increasing order after prepareScales().
+    virtual void get(std::int64_t frame, Snapshot& out, std::vector<double>* force) = 0;
+    /// The automatic scales over the scale window of the video (for a still, of the video the
+    /// same request would give), leaving the source as it was. `force` only when colouring by it.
+    virtual ScaleWindow prepareScales(AutoScale& speed, AutoScale* force) = 0;
     virtual std::vector<double> radius() const = 0;
+    /// Seconds spent simulating the frames drawn, and the scale window before them.
     virtual double simulateSeconds() const { return 0.0; }
+    virtual double preRollSeconds() const { return 0.0; }
 };
 
 class SimulationSource final : public FrameSource {
 public:
-    SimulationSource(Simulation& sim, std::vector<std::int64_t> steps, std::int64_t every)
-        : m_sim(sim), m_steps(std::move(steps)), m_every(every) {}
+    /// `steps`: the frames drawn; `video`: the steps of the video the scale window is cut from.
+    SimulationSource(Simulation& sim, std::vector<std::int64_t> steps, std::vector<std::int64_t> video)
+        : m_sim(sim), m_steps(std::move(steps)), m_video(std::move(video)) {}
     std::int64_t count() const override { return static_cast<std::int64_t>(m_steps.size()); }
     std::int64_t stepOf(std::int64_t frame) const override { return m_steps[static_cast<std::size_t>(frame)]; }
-    void get(std::int64_t frame, Snapshot& out) override {
+    void get(std::int64_t frame, Snapshot& out, std::vector<double>* force) override {
         advanceTo(stepOf(frame));
         m_sim.snapshot(out);
+        if (force) forcesOf(m_sim, m_scratch, *force);
     }
-    SpeedScale prepareScale(std::int64_t frames) override {
+    ScaleWindow prepareScales(AutoScale& speed, AutoScale* force) override {
+        // The frames' times as the engine computes them (step · dt), as a trajectory stores them.
+        std::vector<double> times;
+        for (std::int64_t step : m_video) times.push_back(static_cast<double>(step) * m_sim.dt());
+        ScaleWindow w;
+        w.frames = scaleWindowFrames(times);
         Checkpoint start;
         m_sim.checkpoint(start);
-        SpeedScale scale;
         Snapshot s;
-        for (std::int64_t k = 0; k < frames; ++k) {
-            advanceTo(k * m_every);
+        std::vector<double> f;
+        for (std::size_t k = 0; k < w.frames && !stopRequested(); ++k) {
+            advanceTo(m_video[k]);
             m_sim.snapshot(s);
-            scale.add(s);
+            speed.addSpeeds(s);
+            if (force) {
+                forcesOf(m_sim, m_scratch, f);
+                force->add(f);
+            }
         }
         m_sim.restore(start); // bit for bit: the render then simulates these steps again
-        return scale;
+        m_pre_roll = m_simulate;
+        m_simulate = 0.0;
+        if (w.frames > 0) {
+            w.first_step = m_video.front();
+            w.last_step = m_video[w.frames - 1];
+            w.first_time = times.front();
+            w.last_time = times[w.frames - 1];
+        }
+        return w;
     }
     std::vector<double> radius() const override { return m_sim.constants().radius; }
     double simulateSeconds() const override { return m_simulate; }
+    double preRollSeconds() const override { return m_pre_roll; }
 
 private:
     void advanceTo(std::int64_t step) {
@@ -156,35 +199,72 @@ private:
     }
 
     Simulation& m_sim;
-    std::vector<std::int64_t> m_steps;
-    std::int64_t m_every;
-    double m_simulate = 0.0;
+    std::vector<std::int64_t> m_steps, m_video;
+    Checkpoint m_scratch;
+    double m_simulate = 0.0, m_pre_roll = 0.0;
 };
 
 class TrajectorySource final : public FrameSource {
 public:
-    TrajectorySource(const TrajectoryReader& reader, std::vector<std::int64_t> frames)
-        : m_reader(reader), m_frames(std::move(frames)) {}
+    /// `frames`: the stored frames drawn; `video`: those the scale window is cut from.
+    TrajectorySource(const TrajectoryReader& reader, std::vector<std::int64_t> frames, std::vector<std::int64_t> video)
+        : m_reader(reader), m_frames(std::move(frames)), m_video(std::move(video)) {}
     std::int64_t count() const override { return static_cast<std::int64_t>(m_frames.size()); }
     std::int64_t stepOf(std::int64_t frame) const override { return m_reader.step(m_frames[static_cast<std::size_t>(frame)]); }
-    void get(std::int64_t frame, Snapshot& out) override { m_reader.read(m_frames[static_cast<std::size_t>(frame)], out); }
-    SpeedScale prepareScale(std::int64_t frames) override {
-        SpeedScale scale;
+    void get(std::int64_t frame, Snapshot& out, std::vector<double>*) override {
+        m_reader.read(m_frames[static_cast<std::size_t>(frame)], out);
+    }
+    ScaleWindow prepareScales(AutoScale& speed, AutoScale*) override {
+        std::vector<double> times;
+        for (std::int64_t k : m_video) times.push_back(m_reader.time(k));
+        ScaleWindow w;
+        w.frames = scaleWindowFrames(times);
         Snapshot s;
-        for (std::int64_t k = 0; k < std::min<std::int64_t>(frames, static_cast<std::int64_t>(m_all.size())); ++k) {
-            m_reader.read(m_all[static_cast<std::size_t>(k)], s);
-            scale.add(s);
+        for (std::size_t k = 0; k < w.frames; ++k) {
+            m_reader.read(m_video[k], s);
+            speed.addSpeeds(s);
         }
-        return scale;
+        if (w.frames > 0) {
+            w.first_step = m_reader.step(m_video.front());
+            w.last_step = m_reader.step(m_video[w.frames - 1]);
+            w.first_time = times.front();
+            w.last_time = times[w.frames - 1];
+        }
+        return w;
     }
     std::vector<double> radius() const override { return m_reader.radius(); }
-    /// The frames the video would use (a still's scale comes from them).
-    void setScaleFrames(std::vector<std::int64_t> all) { m_all = std::move(all); }
 
 private:
     const TrajectoryReader& m_reader;
-    std::vector<std::int64_t> m_frames, m_all;
+    std::vector<std::int64_t> m_frames, m_video;
 };
+
+/// "41 frames at steps 0, 1000, …, 40000 (every 1000)", or the first and last few when the
+/// spacing varies; for the error of an --at the trajectory lacks.
+std::string describeSteps(const std::vector<std::int64_t>& steps) {
+    std::string out = std::to_string(steps.size()) + (steps.size() == 1 ? " frame at step " : " frames at steps ");
+    if (steps.size() <= 4) {
+        for (std::size_t k = 0; k < steps.size(); ++k) out += (k ? ", " : "") + std::to_string(steps[k]);
+        return out;
+    }
+    const std::int64_t spacing = steps[1] - steps[0];
+    bool even = true;
+    for (std::size_t k = 1; k < steps.size(); ++k) even = even && steps[k] - steps[k - 1] == spacing;
+    if (even)
+        return out + std::to_string(steps[0]) + ", " + std::to_string(steps[1]) + ", …, " + std::to_string(steps.back()) +
+               " (every " + std::to_string(spacing) + ")";
+    return out + std::to_string(steps[0]) + ", " + std::to_string(steps[1]) + ", " + std::to_string(steps[2]) + ", …, " +
+           std::to_string(steps[steps.size() - 2]) + ", " + std::to_string(steps.back()) + " (unevenly spaced)";
+}
+
+/// The stored steps nearest to `step` below and above it: "1000 and 2000", or one of them.
+std::string nearestSteps(const std::vector<std::int64_t>& steps, std::int64_t step) {
+    const auto above = std::lower_bound(steps.begin(), steps.end(), step);
+    std::string out;
+    if (above != steps.begin()) out = std::to_string(*(above - 1));
+    if (above != steps.end()) out += (out.empty() ? "" : " and ") + std::to_string(*above);
+    return out;
+}
 
 int renderCommand(const RenderArgs& args) {
     // --- what is asked -----------------------------------------------------------------------
@@ -223,6 +303,20 @@ int renderCommand(const RenderArgs& args) {
         if (value < 1 || value > 16384) throw ConfigError(std::string(name) + ": must be 1…16384, got " + std::to_string(value));
     if (args.every) settings.every = *args.every;
     if (!args.overlays.empty()) settings.overlays = parseOverlays(args.overlays);
+    if (!args.color_by.empty()) settings.color_by = args.color_by;
+    const ColorBy color_by = colorByFromString(settings.color_by, args.color_by.empty() ? "render.color_by" : "--color-by");
+    if (trajectory && color_by == ColorBy::Force)
+        throw ConfigError("render --from: color_by = force needs each disk's force, and a trajectory stores positions and "
+                          "velocities only; draw it while simulating instead: particles render SCENE --color-by force");
+    // Each disk's group: ids are given group by group in scene order, so the scene (the file's
+    // own, with --from) tells; the live path checks the sizes once the disks are spawned.
+    std::vector<std::uint32_t> groups;
+    if (color_by == ColorBy::Group && trajectory) {
+        if (args.scene.empty() && trajectory->sceneToml().empty())
+            throw ConfigError("render --from: color_by = group needs the scene's groups, and '" + args.from +
+                              "' stores no scene (/parameters/scene); give the SCENE it was run with");
+        groups = groupOfEachDisk(scene, trajectory->particleCount());
+    }
 
     // --- where it goes -----------------------------------------------------------------------
     const std::string output = kind == OutputKind::Still ? args.still : args.output;
@@ -242,15 +336,12 @@ int renderCommand(const RenderArgs& args) {
     }
 
     // --- the frames --------------------------------------------------------------------------
+    // The automatic scales come from the same simulated seconds whichever way the frames come:
+    // the first tenth of the video's time span (scaleWindowFrames) — for a still, of the video
+    // the same request would give.
     std::unique_ptr<Executor> executor;
     std::unique_ptr<Simulation> sim;
     std::unique_ptr<FrameSource> source;
-    // The automatic colour scale comes from the first tenth (at least kAutoScaleFrames) of the
-    // frames of the video — for a still, of the video the same request would give.
-    auto scaleFrames = [](std::int64_t video_frames) {
-        return std::min(video_frames, std::max<std::int64_t>(SpeedScale::kAutoScaleFrames, video_frames / 10));
-    };
-    std::int64_t scale_frames = 0;
     if (trajectory) {
         std::vector<std::int64_t> selected;
         for (std::int64_t k = 0; k < trajectory->frameCount(); ++k)
@@ -262,53 +353,66 @@ int renderCommand(const RenderArgs& args) {
             std::int64_t pick = selected.back();
             if (args.at) {
                 auto it = std::find_if(selected.begin(), selected.end(), [&](std::int64_t k) { return trajectory->step(k) == *args.at; });
-                if (it == selected.end())
-                    throw ConfigError("--at " + std::to_string(*args.at) + ": '" + args.from + "' has no frame at that step (frames at steps " +
-                                      std::to_string(trajectory->step(selected.front())) + " … " +
-                                      std::to_string(trajectory->step(selected.back())) + ")");
+                if (it == selected.end()) {
+                    std::vector<std::int64_t> steps;
+                    for (std::int64_t k : selected) steps.push_back(trajectory->step(k));
+                    throw ConfigError("--at " + std::to_string(*args.at) + ": '" + args.from + "' has no frame at that step; its " +
+                                      describeSteps(steps) + "; the nearest are " + nearestSteps(steps, *args.at));
+                }
                 pick = *it;
             }
             frames = {pick};
         } else if (args.frames && *args.frames < static_cast<std::int64_t>(frames.size())) {
             frames.resize(static_cast<std::size_t>(*args.frames));
         }
-        const std::vector<std::int64_t>& video = kind == OutputKind::Still ? selected : frames;
-        scale_frames = scaleFrames(static_cast<std::int64_t>(video.size()));
-        auto t = std::make_unique<TrajectorySource>(*trajectory, frames);
-        t->setScaleFrames(video);
-        source = std::move(t);
+        std::vector<std::int64_t> video = kind == OutputKind::Still ? selected : frames;
+        source = std::make_unique<TrajectorySource>(*trajectory, std::move(frames), std::move(video));
     } else {
         executor = makeExecutorFromArgs(args.engine);
         std::vector<std::string> warnings;
         sim = Simulation::create(scene, *executor, simulationOptions(args.engine), &warnings);
         printWarnings(warnings);
+        if (color_by == ColorBy::Group) groups = groupOfEachDisk(scene, sim->particleCount());
         const std::int64_t every = settings.every;
-        std::vector<std::int64_t> steps;
-        const std::int64_t frames = args.frames ? *args.frames : scene.time.steps / every + 1;
-        if (kind == OutputKind::Still) {
-            steps = {args.at ? *args.at : scene.time.steps};
-        } else {
-            for (std::int64_t k = 0; k < frames; ++k) steps.push_back(k * every);
-        }
-        scale_frames = scaleFrames(frames);
-        source = std::make_unique<SimulationSource>(*sim, std::move(steps), every);
+        const std::int64_t run_steps = scene.time.stepsFor(sim->dt()); // time.steps, or time.duration in steps
+        std::vector<std::int64_t> video;
+        const std::int64_t frames = args.frames ? *args.frames : run_steps / every + 1;
+        for (std::int64_t k = 0; k < frames; ++k) video.push_back(k * every);
+        std::vector<std::int64_t> steps = video;
+        if (kind == OutputKind::Still) steps = {args.at ? *args.at : run_steps};
+        source = std::make_unique<SimulationSource>(*sim, std::move(steps), std::move(video));
     }
 
     installStopHandlers();
-    double max_speed = settings.max_speed;
-    std::string scale_note = "render.max_speed";
-    if (settings.max_speed_auto) {
-        const SpeedScale scale = source->prepareScale(scale_frames);
-        max_speed = scale.value();
-        scale_note = "auto: the 99th percentile of speed over the first " + std::to_string(scale.frames()) +
-                     " frames; render.max_speed = NUMBER fixes it";
+    // The tops of the scales (1 for the one not shown, or not yet measured).
+    double max_speed = settings.max_speed_auto ? 1.0 : settings.max_speed;
+    double max_force = settings.max_force_auto ? 1.0 : settings.max_force;
+    const bool speed_auto = color_by == ColorBy::Speed && settings.max_speed_auto;
+    const bool force_auto = color_by == ColorBy::Force && settings.max_force_auto;
+    std::string scale_note;
+    if (speed_auto || force_auto) {
+        AutoScale speed, force;
+        const ScaleWindow w = source->prepareScales(speed, force_auto ? &force : nullptr);
+        if (speed_auto) max_speed = speed.value();
+        if (force_auto) max_force = force.value();
+        const std::string key = speed_auto ? "render.max_speed" : "render.max_force";
+        scale_note = fmt::format("auto: the 99th percentile of {} over {} frame{}, steps {} … {}, t = {:.4g} … {:.4g} s: the "
+                                 "first tenth of the video's simulated time, at least {} frames; {} = NUMBER fixes it",
+                                 toString(color_by), w.frames, w.frames == 1 ? "" : "s", w.first_step, w.last_step,
+                                 w.first_time, w.last_time, kAutoScaleMinFrames, key);
+    } else if (color_by == ColorBy::Speed) {
+        scale_note = "render.max_speed";
+    } else if (color_by == ColorBy::Force) {
+        scale_note = "render.max_force";
     }
 
     RenderOptions options;
     options.width = settings.width;
     options.height = settings.height;
     options.colormap = settings.colormap;
+    options.color_by = color_by;
     options.max_speed = max_speed;
+    options.max_force = max_force;
     options.grid = has(settings.overlays, "grid");
     options.outlines = has(settings.overlays, "outlines");
     options.contacts = has(settings.overlays, "contacts");
@@ -318,6 +422,7 @@ int renderCommand(const RenderArgs& args) {
     subject.world_size = scene.world_size;
     subject.radius = source->radius();
     subject.attractor = scene.attractor;
+    subject.group = groups;
     // The scene's static geometry, from the scene file or, with --from, the scene the
     // trajectory stores (world size from its box): the walls, then the obstacles.
     subject.lines = wallLines(scene);
@@ -342,14 +447,15 @@ int renderCommand(const RenderArgs& args) {
     const std::int64_t total = source->count();
     ProgressBar progress("render", total, !args.quiet && stderrIsTerminal());
     Snapshot snapshot;
+    std::vector<double> force;
     Image image;
     RenderTimes drawn;
     std::int64_t done = 0;
     try {
         for (std::int64_t k = 0; k < total && !stopRequested(); ++k) {
-            source->get(k, snapshot);
+            source->get(k, snapshot, color_by == ColorBy::Force ? &force : nullptr);
             if (stopRequested()) break;
-            renderer->render(snapshot, image);
+            renderer->render(snapshot, image, force);
             drawn.prepare += renderer->times().prepare;
             drawn.draw += renderer->times().draw;
             drawn.legend += renderer->times().legend;
@@ -376,12 +482,27 @@ int renderCommand(const RenderArgs& args) {
         fmt::print("particles render: {} frame{} {}x{} -> {} ({} disks, {} on {})\n", done, done == 1 ? "" : "s",
                    settings.width, settings.height, output, source->radius().size(),
                    toString(renderer->method()), renderer->glDescription());
-        fmt::print("wall {:.2f} s, {:.3g} frames/s; per frame: simulate {:.1f} ms, draw {:.1f} ms (prepare {:.1f}, GL {:.1f}, "
+        const std::string pre_roll = source->preRollSeconds() > 0.0
+                                         ? fmt::format(" (after {:.2f} s simulating the scale's window)", source->preRollSeconds())
+                                         : std::string();
+        fmt::print("wall {:.2f} s{}, {:.3g} frames/s; per frame: simulate {:.1f} ms, draw {:.1f} ms (prepare {:.1f}, GL {:.1f}, "
                    "legend {:.1f}), waiting for the encoder {:.1f} ms\n",
-                   wall, wall > 0 ? done / wall : 0.0, source->simulateSeconds() * per,
+                   wall, pre_roll, wall > 0 ? done / wall : 0.0, source->simulateSeconds() * per,
                    (drawn.prepare + drawn.draw + drawn.legend) * per, drawn.prepare * per, drawn.draw * per, drawn.legend * per,
                    sink ? sink->waitSeconds() * per : 0.0);
-        fmt::print("colours: {}, 0 to {:g} m/s ({})\n", settings.colormap, max_speed, scale_note);
+        switch (color_by) {
+        case ColorBy::Speed: fmt::print("colours: {}, speed 0 to {:g} m/s ({})\n", settings.colormap, max_speed, scale_note); break;
+        case ColorBy::Force: fmt::print("colours: {}, force 0 to {:g} N ({})\n", settings.colormap, max_force, scale_note); break;
+        case ColorBy::Id:
+            fmt::print("colours: {}, id 0 to {}\n", settings.colormap, source->radius().size() - 1);
+            break;
+        case ColorBy::Group: {
+            std::uint32_t n = 0;
+            for (std::uint32_t g : groups) n = std::max(n, g + 1);
+            fmt::print("colours: {}, group 0 to {} (particles[0] … particles[{}])\n", settings.colormap, n - 1, n - 1);
+            break;
+        }
+        }
     }
     if (stopRequested()) {
         if (done == 0) fmt::print(stderr, "particles: stopped by signal {} before the first frame; nothing written\n", stopSignal());
@@ -408,6 +529,7 @@ Subcommand addRenderCommand(CLI::App& app) {
     cmd->add_option("--height", args->height, "frame height in pixels (default: render.height)");
     cmd->add_option("--fps", args->fps, "frames per second of the video (default: 30)");
     cmd->add_option("--overlay", args->overlays, "grid,outlines,contacts (comma-separated) or none (default: render.overlays)");
+    cmd->add_option("--color-by", args->color_by, "what the colours show: speed|group|id|force (default: render.color_by)");
     cmd->add_option("--method", args->method, "how disks are drawn: auto|points|binned (default: auto)");
     cmd->add_flag("--no-legend", args->no_legend, "no colour bar, no time");
     cmd->add_flag("-q,--quiet", args->quiet, "no summary, no progress bar");

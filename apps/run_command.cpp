@@ -100,8 +100,7 @@ int runCommand(const RunArgs& args) {
         scene.output.every = *args.every;
     }
     const std::string trajectory = resuming ? args.resume : (!args.output.empty() ? args.output : scene.output.trajectory);
-    const std::int64_t total_steps = args.steps ? *args.steps : scene.time.steps;
-    if (total_steps < 0) throw ConfigError("--steps: must be >= 0");
+    if (args.steps && *args.steps < 0) throw ConfigError("--steps: must be >= 0");
 
     if (!trajectory.empty() && !resuming) {
         // The output is replaced: it must not be one of this run's own inputs.
@@ -121,6 +120,8 @@ int runCommand(const RunArgs& args) {
     auto sim = Simulation::create(scene, *executor, options, &warnings);
     printWarnings(warnings);
     if (sim->relaxReport().ran && !sim->relaxReport().converged) printWarnings({sim->relaxReport().summary()});
+    // --steps wins; else time.steps, or time.duration in steps of the dt just resolved.
+    const std::int64_t total_steps = args.steps ? *args.steps : scene.time.stepsFor(sim->dt());
     if (resuming) {
         sim->restore(resume.checkpoint);
         if (total_steps < sim->step())
@@ -152,6 +153,7 @@ int runCommand(const RunArgs& args) {
             parameters.threads = executor->concurrency();
             parameters.dt = sim->dt();
             parameters.box = scene.world_size;
+            parameters.storage = frameStorage(scene.output);
             writer = H5mdWriter::create(trajectory, parameters, sim->constants());
             writeFrame();
         }

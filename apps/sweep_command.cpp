@@ -121,7 +121,10 @@ struct Prepared {
                 values += (a ? " " : "") + plan.axes[a].key + "=" + run.values[a];
             throw ConfigError("--vary: run " + std::to_string(run.index) + " (" + values + "): " + e.what());
         }
-        if (steps) scene.time.steps = *steps;
+        if (steps) { // --steps wins over the scene's time.steps and time.duration
+            scene.time.steps = *steps;
+            scene.time.duration.reset();
+        }
         scene.output.trajectory.clear(); // the worker writes RUNDIR/trajectory.h5, nowhere else
         return sceneToToml(scene);
     }
@@ -175,7 +178,10 @@ Prepared prepare(const SweepArgs& args) {
     // Every combination is parsed now, before anything runs; the hash of all of them is the
     // sweep's identity, so a resume, shard or merge of a different sweep is caught.
     std::uint64_t hash = fnv1a("particles sweep 1\n");
-    for (const RunSpec& run : p.plan.runs) hash = fnv1a(run.name + "\n" + p.sceneText(run) + "\n", hash);
+    for (const RunSpec& run : p.plan.runs) {
+        if (sweepStopCount() > 0) break; // Ctrl-C while a big plan is checked: the caller stops
+        hash = fnv1a(run.name + "\n" + p.sceneText(run) + "\n", hash);
+    }
     p.identity = fmt::format("{:016x}", hash);
     return p;
 }
@@ -237,6 +243,38 @@ std::string lastLine(const fs::path& path) {
     return last.size() > 300 ? last.substr(0, 300) + "…" : last;
 }
 
+/// Whether the finished runs end at different simulated times: a fixed step count with a dt of
+/// their own (dt = "auto" follows the stiffness). Two ok runs differ when their sim_time is further
+/// apart than the largest dt among the runs (runs of one time.duration end within a step of it,
+/// ceil(duration/dt) steps, so they never count), unless the sweep varies the length itself.
+/// Returns the warning's text, "" when they agree.
+std::string simTimeSpread(const Plan& plan, const std::vector<std::optional<RunRecord>>& records) {
+    for (const Axis& axis : plan.axes)
+        if (axis.key == "time.duration" || axis.key == "time.steps") return ""; // the point of the sweep
+    const auto value = [](const RunRecord& r, const char* key) -> std::optional<double> {
+        const auto it = r.metrics.find(key);
+        if (it == r.metrics.end()) return std::nullopt;
+        return std::strtod(it->second.c_str(), nullptr);
+    };
+    std::optional<std::size_t> low, high;
+    double largest_dt = 0.0;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        if (!records[i] || records[i]->status != "ok") continue;
+        const auto t = value(*records[i], "sim_time");
+        if (!t) continue;
+        largest_dt = std::max(largest_dt, value(*records[i], "dt").value_or(0.0));
+        if (!low || *t < *value(*records[*low], "sim_time")) low = i;
+        if (!high || *t > *value(*records[*high], "sim_time")) high = i;
+    }
+    if (!low) return "";
+    const double t0 = *value(*records[*low], "sim_time"), t1 = *value(*records[*high], "sim_time");
+    if (!(t1 - t0 > largest_dt)) return "";
+    return fmt::format("the runs end at different simulated times: sim_time {:.6g} s (run {}) to {:.6g} s (run {}); "
+                       "with a fixed step count each run's dt sets its end (dt = \"auto\" follows the stiffness). "
+                       "Compare like with like: give the length as time.duration (e.g. --set time.duration={:.6g})",
+                       t0, plan.runs[*low].name, t1, plan.runs[*high].name, t0);
+}
+
 /// The sweep's own progress line on stderr (a terminal only): runs done, failed, time left.
 class SweepProgress {
 public:
@@ -288,12 +326,20 @@ int sweepCommand(const SweepArgs& args) {
         worker.parent = args.parent;
         return runWorker(worker);
     }
+    // First of all, so that a Ctrl-C is never the default's instant death (child_process.hpp).
+    installSweepStopHandlers();
+    const auto stopping = [] { return sweepStopCount() > 0; };
+    const auto stopped = [](const std::string& what) {
+        fmt::print(stderr, "particles sweep: stopped by signal {}{}\n", sweepStopSignal(), what);
+        return 128 + sweepStopSignal();
+    };
     if (args.merge && args.dry_run) throw ConfigError("--merge and --dry-run: give one of them");
     if (args.merge && !args.shard.empty()) throw ConfigError("--merge gathers every shard: leave --shard out");
     if (args.jobs < 0) throw ConfigError("--jobs: must be >= 1");
     if (args.threads_per_run < 0) throw ConfigError("--threads-per-run: must be >= 1");
 
     const Prepared p = prepare(args);
+    if (stopping()) return stopped(" before anything was written");
     if (args.threads_per_run > 0) {
         // What every run will ask for: refused here, before any file is written, not once per run.
         const std::string backend = !args.backend.empty()          ? args.backend
@@ -341,6 +387,8 @@ int sweepCommand(const SweepArgs& args) {
 
     if (args.merge) {
         writeSummary(summary, plan, records);
+        if (const std::string spread = simTimeSpread(plan, records); !spread.empty())
+            fmt::print(stderr, "particles sweep: warning: {}\n", spread);
         std::vector<std::string> missing;
         for (std::size_t i = 0; i < plan.runs.size(); ++i)
             if (!records[i]) missing.push_back(plan.runs[i].name);
@@ -381,7 +429,6 @@ int sweepCommand(const SweepArgs& args) {
     }
 
     const std::string exe = selfExecutable();
-    installStopHandlers();
     blockChildSignal();
     struct Running {
         pid_t pid;
@@ -392,18 +439,40 @@ int sweepCommand(const SweepArgs& args) {
     std::int64_t done = static_cast<std::int64_t>(mine.size() - todo.size()), failed = 0;
     for (std::size_t i : mine)
         if (records[i] && records[i]->status != "ok") ++failed;
-    bool forwarded = false;
+    int forwarded = 0; // stop signals passed on to the runs: 1 = SIGTERM, 2 = SIGKILL
     SweepProgress progress(static_cast<std::int64_t>(mine.size()), done, !args.quiet && stderrIsTerminal());
     writeSummary(summary, plan, records); // there from the start: finished runs, the rest pending
     auto last_summary = std::chrono::steady_clock::now();
     bool summary_stale = false;
+    // A run's line goes to stdout only once summary.csv holds its result: whenever the sweep
+    // ends (a signal, a kill -9), stdout never claims a run that the file lists as pending.
+    std::vector<std::string> unprinted;
+    const auto printLines = [&] {
+        if (unprinted.empty()) return;
+        progress.clear();
+        for (const auto& line : unprinted) fmt::print("{}", line);
+        std::fflush(stdout);
+        unprinted.clear();
+    };
+    bool warned_sim_time = false;
+    const auto checkSimTime = [&] {
+        if (warned_sim_time) return;
+        if (const std::string spread = simTimeSpread(plan, records); !spread.empty()) {
+            progress.clear();
+            fmt::print(stderr, "particles sweep: warning: {}\n", spread);
+            warned_sim_time = true;
+        }
+    };
+    checkSimTime(); // a resume: the runs it keeps
 
     while (true) {
-        if (stopRequested() && !forwarded) {
-            for (const auto& r : running) ::kill(r.pid, SIGTERM);
-            forwarded = true;
+        if (stopping() && forwarded < std::min(sweepStopCount(), 2)) {
+            // The first signal lets each run stop at its next block of steps; a second one means
+            // now. Either way the runs are unfinished and --resume redoes them.
+            forwarded = std::min(sweepStopCount(), 2);
+            for (const auto& r : running) ::kill(r.pid, forwarded == 1 ? SIGTERM : SIGKILL);
         }
-        while (!stopRequested() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
+        while (!stopping() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
             const std::size_t i = todo[next++];
             const fs::path run_dir = runs_dir / plan.runs[i].name;
             std::error_code ec;
@@ -441,8 +510,9 @@ int sweepCommand(const SweepArgs& args) {
             const fs::path run_dir = runs_dir / run.name;
             auto record = readRecord((run_dir / "metrics.json").string());
             if (!record) {
-                const bool stopped = exit->code == 128 + SIGINT || exit->code == 128 + SIGTERM;
-                if (stopped && stopRequested()) continue; // unfinished: --resume redoes it
+                // Stopped by the sweep (SIGTERM, or SIGKILL at a second signal; also one that
+                // crashed meanwhile): unfinished, --resume redoes it.
+                if (stopping()) continue;
                 // It died without a result (a crash, the OOM killer, someone's kill): a failed run.
                 RunRecord r;
                 r.run = run.name;
@@ -460,21 +530,29 @@ int sweepCommand(const SweepArgs& args) {
             ++done;
             if (record->status != "ok") ++failed;
             if (!args.quiet) {
-                progress.clear();
                 const auto wall = record->metrics.find("wall_s");
-                fmt::print("[{}/{}] {} {}{}  {}{}\n", done, mine.size(), run.name, record->status,
-                           wall != record->metrics.end() ? fmt::format(" {:.2f} s", std::stod(wall->second)) : "",
-                           describeRun(plan, run), record->status == "ok" ? "" : "\n    " + record->message);
-                std::fflush(stdout);
+                const auto warnings = record->metrics.find("warnings");
+                const bool warned = warnings != record->metrics.end() && warnings->second != "0";
+                std::string note;
+                if (record->status != "ok") note = "\n    " + record->message;
+                else if (warned) note = fmt::format("\n    {} warning{}, the first: {}", warnings->second,
+                                                    warnings->second == "1" ? "" : "s", record->message);
+                unprinted.push_back(fmt::format(
+                    "[{}/{}] {} {}{}  {}{}\n", done, mine.size(), run.name, record->status,
+                    wall != record->metrics.end() ? fmt::format(" {:.2f} s", std::stod(wall->second)) : "",
+                    describeRun(plan, run), note));
             }
             records[i] = std::move(record);
             summary_stale = true;
         }
-        // Keep summary.csv current, but at most once a second (a big sweep of short runs).
+        // Keep summary.csv current, but at most once a second (a big sweep of short runs); the
+        // lines of the runs it now holds follow it.
         if (summary_stale && std::chrono::steady_clock::now() - last_summary > std::chrono::seconds(1)) {
             writeSummary(summary, plan, records);
             last_summary = std::chrono::steady_clock::now();
             summary_stale = false;
+            printLines();
+            checkSimTime();
         }
         progress.draw(done, failed, static_cast<std::int64_t>(running.size()));
         if (!running.empty()) waitForChild(200);
@@ -484,6 +562,8 @@ int sweepCommand(const SweepArgs& args) {
     // Other shards write into the same folder: take their results too.
     if (p.shard.count > 1) loadRecords();
     writeSummary(summary, plan, records);
+    printLines();
+    checkSimTime();
 
     std::int64_t ok = 0, unstable = 0, errors = 0, left = 0;
     for (std::size_t i : mine) {
@@ -492,11 +572,7 @@ int sweepCommand(const SweepArgs& args) {
         else if (records[i]->status == "unstable") ++unstable;
         else ++errors;
     }
-    if (stopRequested()) {
-        fmt::print(stderr, "particles sweep: stopped by signal {}; {} runs unfinished; continue with --resume\n",
-                   stopSignal(), left);
-        return 128 + stopSignal();
-    }
+    if (stopping()) return stopped(fmt::format("; {} runs unfinished; continue with --resume", left));
     if (!args.quiet)
         fmt::print("particles sweep: {} ok, {} unstable, {} failed; {}\n", ok, unstable, errors, summary);
     return 0;

@@ -17,6 +17,7 @@ except ImportError as error:  # pragma: no cover - depends on the system
 
 OBSERVABLES = ("kinetic_energy", "potential_energy", "total_energy", "max_overlap", "contact_count")
 CHECKPOINT_ARRAYS = ("x", "y", "dx", "dy", "ax", "ay", "radius", "inv_mass")
+OVERLAP_RECORD = ("overlap_deepest", "overlap_deepest_step", "overlap_warned", "overlap_steps_over")
 
 
 def text(value):
@@ -76,6 +77,12 @@ def check(path):
             expect(value.ndim == 3 and value.shape[1:] == (n, 2), f"{name}/value is not [frames, N, 2]")
             expect(value.maxshape[0] is None, f"{name}/value is not extendable")
             expect(value.chunks is not None and value.chunks[0] == 1, f"{name}/value is not chunked by frame")
+            # output.precision: float64 or float32; output.compression: none, or shuffle then deflate
+            expect(value.dtype in (np.float64, np.float32), f"{name}/value has type {value.dtype}")
+            if value.compression is not None or value.shuffle:
+                expect(value.compression == "gzip" and value.shuffle,
+                       f"{name}/value is filtered with {value.compression}, shuffle {value.shuffle}: "
+                       "expected shuffle + deflate")
             expect(element["step"].shape == (value.shape[0],), f"{name}/step does not match value")
             expect(element["time"].shape == (value.shape[0],), f"{name}/time does not match value")
             expect(np.all(np.diff(element["step"][()]) > 0), f"{name}/step is not increasing")
@@ -110,6 +117,14 @@ def check(path):
                 expect(name in checkpoint.attrs, f"no /checkpoint@{name}")
             for name in ("id",) + CHECKPOINT_ARRAYS:
                 expect(name in checkpoint and checkpoint[name].shape == (n,), f"/checkpoint/{name} is not [N]")
+            for name in CHECKPOINT_ARRAYS:  # exact whatever the frames' storage: --resume continues bit for bit
+                expect(name not in checkpoint or checkpoint[name].dtype == np.float64,
+                       f"/checkpoint/{name} is not float64")
+            # The overlap monitor's record (files of earlier versions lack it): all four or none.
+            slot = checkpoint.get("current")
+            if slot is not None:
+                present = [name in slot.attrs for name in OVERLAP_RECORD]
+                expect(all(present) or not any(present), "the checkpoint's overlap record is incomplete")
             if "id" in checkpoint:
                 expect(np.array_equal(np.sort(checkpoint["id"][()]), np.arange(n)),
                        "/checkpoint/id is not a permutation of 0..N-1")

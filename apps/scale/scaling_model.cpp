@@ -443,8 +443,11 @@ double Prediction::phase(const std::string& name) const {
     return 0.0;
 }
 
-Prediction predict(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
-                   bool weak) {
+namespace {
+
+/// predict() without speedup and efficiency.
+Prediction predictTime(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
+                       bool weak) {
     Prediction p;
     p.threads = std::max(1, threads);
     const int factor = weak ? p.threads : 1;
@@ -507,8 +510,24 @@ Prediction predict(const CostModel& model, int threads, const std::map<int, Barr
     p.bound = std::accumulate(bound_rows.begin(), bound_rows.end(), 0.0);
     p.phase_names = plan.names;
     p.phase_seconds = rows;
-    p.speedup = speedup(model.measured, model.reference_threads, p.seconds, p.threads, weak);
-    p.efficiency = efficiency(model.measured, model.reference_threads, p.seconds, p.threads, weak);
+    return p;
+}
+
+} // namespace
+
+Prediction predict(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
+                   bool weak) {
+    Prediction p = predictTime(model, threads, barriers, cores, weak);
+    // Speedup and efficiency compare the model with itself: its time at the reference thread
+    // count, not the measured one. The model leaves out what a parallel run spends beyond its
+    // tasks and the empty-run cost b (the executor's own work between tasks, and on a busy machine
+    // the OS running something else between two tasks), so its 1-thread time can be well under
+    // the measured one; measured T1 over a predicted Tp then gave efficiencies above 100 % at
+    // 1 thread (issue 14 saw 127 %). What the model misses stays visible in the printed
+    // `error` column (predicted against measured).
+    const double reference = predictTime(model, model.reference_threads, barriers, cores, weak).seconds;
+    p.speedup = speedup(reference, model.reference_threads, p.seconds, p.threads, weak);
+    p.efficiency = efficiency(reference, model.reference_threads, p.seconds, p.threads, weak);
     return p;
 }
 

@@ -204,7 +204,8 @@ struct CostModel {
     std::vector<SiteModel> sites;
     std::map<std::string, double> serial; ///< stage → seconds per step outside its parallel runs
     double other = 0.0;                ///< seconds per step outside every phase
-    double measured = 0.0;             ///< the reference's measured seconds per step (median)
+    double measured = 0.0;             ///< the reference's measured seconds per step (median); for
+                                       ///< comparison only: predictions' speedups use the model's own T_ref
     int reference_threads = 1;
     std::string backend;
     std::string task_costs;            ///< "mean" or "shortest" (TaskCosts)
@@ -242,7 +243,10 @@ struct Prediction {
 /// Predicted time on `threads` workers. `barriers` maps measured thread counts to their empty-run
 /// tables; the largest measured count ≤ min(threads, cores) is used (the smallest if none is).
 /// Weak: every site's task table is repeated `threads` times (the scene grown × threads) and the
-/// serial parts scale with it.
+/// serial parts scale with it. Speedup and efficiency are against the model's own time at
+/// reference_threads (so 1 and 100 % there), not against CostModel::measured: the model misses
+/// part of a run's dispatch, and mixing a measured T1 with a predicted Tp showed it as
+/// efficiency above 100 %.
 Prediction predict(const CostModel& model, int threads, const std::map<int, BarrierTable>& barriers, int cores,
                    bool weak);
 

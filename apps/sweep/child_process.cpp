@@ -11,6 +11,7 @@
 #include <pthread.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -87,6 +88,27 @@ void waitForChild(int timeout_ms) {
     timespec timeout{timeout_ms / 1000, static_cast<long>(timeout_ms % 1000) * 1000000L};
     (void)::sigtimedwait(&set, nullptr, &timeout); // SIGCHLD, EINTR (a stop signal) or EAGAIN
 }
+
+namespace {
+volatile std::sig_atomic_t g_stop_signal = 0;
+volatile std::sig_atomic_t g_stop_count = 0;
+
+extern "C" void onSweepStopSignal(int signal) {
+    if (g_stop_signal == 0) g_stop_signal = signal;
+    if (g_stop_count < 1000) g_stop_count = g_stop_count + 1;
+}
+} // namespace
+
+void installSweepStopHandlers() {
+    struct sigaction action {};
+    action.sa_handler = onSweepStopSignal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESTART; // never SA_RESETHAND: a second signal must not kill the sweep
+    ::sigaction(SIGINT, &action, nullptr);
+    ::sigaction(SIGTERM, &action, nullptr);
+}
+int sweepStopSignal() { return g_stop_signal; }
+int sweepStopCount() { return g_stop_count; }
 
 int usableCpus() {
     if (const char* slurm = std::getenv("SLURM_CPUS_PER_TASK")) {

@@ -32,6 +32,20 @@ void blockChildSignal();
 /// Returns when a child may have ended, a signal handler ran (Ctrl-C), or after `timeout_ms`.
 void waitForChild(int timeout_ms);
 
+/// The sweep's own SIGINT/SIGTERM handling (the parent's; a worker uses terminal.hpp's, as `run`
+/// does). `run`'s handler kills the process at the second signal; for the sweep that was a race:
+/// `timeout -s INT` signals the sweep twice (the process, then its process group), as does a
+/// second Ctrl-C, and when the second was handled apart from the first the sweep died before it
+/// wrote the final summary.csv or said it was stopped: a run reported done on stdout could be
+/// `pending` in the file. These handlers only count: the first signal stops the sweep (its runs
+/// get SIGTERM), a second one hurries it (its runs get SIGKILL), and the sweep always writes the
+/// summary and says why it stopped. Install before anything that a Ctrl-C should interrupt.
+void installSweepStopHandlers();
+/// The first stop signal received (SIGINT or SIGTERM), 0 while none.
+int sweepStopSignal();
+/// How many stop signals have been received.
+int sweepStopCount();
+
 /// Number of CPUs this process may use: SLURM_CPUS_PER_TASK when Slurm sets it, else the
 /// affinity mask (a container's or a batch system's limit), else the hardware.
 int usableCpus();

@@ -17,10 +17,12 @@
 namespace particles::app::sweep {
 
 const std::vector<std::string> kMetricColumns = {
-    "particles",     "steps",        "sim_time",      "kinetic_energy", "potential_energy",
-    "total_energy",  "energy_drift", "max_overlap",   "peak_overlap",   "contact_count",
-    "top_height",    "com_height",   "max_speed",     "unstable_step",  "unstable_particle",
-    "wall_s",        "particle_steps_per_s",
+    "warnings",       "particles",        "steps",        "dt",           "sim_time",
+    "kinetic_energy", "potential_energy", "total_energy", "energy_drift", "max_overlap",
+    "peak_overlap",   "contact_count",    "height_p99",   "max_height",   "surface_0",
+    "surface_1",      "surface_2",        "surface_3",    "surface_4",    "surface_5",
+    "surface_6",      "surface_7",        "com_height",   "max_speed",    "unstable_step",
+    "unstable_particle", "wall_s",        "particle_steps_per_s",
 };
 const std::vector<std::string> kTimingColumns = {"wall_s", "particle_steps_per_s"};
 
@@ -211,6 +213,9 @@ std::optional<RunRecord> readRecord(const std::string& path) {
     record.threads = std::atoi(text("threads").value_or("0").c_str());
     for (const std::string& column : kMetricColumns)
         if (const auto v = text(column.c_str()); v && !v->empty()) record.metrics[column] = *v;
+    // Written before max_height had its honest name (issue 14): the same number.
+    if (const auto v = text("top_height"); v && !v->empty() && record.metrics.count("max_height") == 0)
+        record.metrics["max_height"] = *v;
     return record;
 }
 

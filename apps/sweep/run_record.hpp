@@ -20,20 +20,33 @@
 namespace particles::app::sweep {
 
 /// The metric columns, in summary.csv's order (after index, run, the axes, seed, status, message).
-/// Every one is a number or empty (null): empty where the run did not get that far.
+/// Every one is a number or empty (null): empty where the run did not get that far. docs/sweep.md
+/// says the same for users.
+///   warnings                   warnings the run printed (overlap monitor, dt, relax); the first
+///                              is the message of an ok run, all are in its log.txt
 ///   particles, steps           disks; steps done (for an unstable run: up to the failing step)
+///   dt                         the time step (unit: s; "auto" resolved)
 ///   sim_time                   simulated time at the end (unit: s)
 ///   kinetic_energy, potential_energy, total_energy   at the end (unit: J)
 ///   energy_drift               (E_end − E_0) / |E_0|, E the total energy (negative = dissipated)
 ///   max_overlap                largest overlap at the end (unit: m)
 ///   peak_overlap               largest overlap over the frames (every output.every steps)
 ///   contact_count              disk-disk contacts at the end
-///   top_height                 max over disks of y + r at the end: the height of a settled pile
+///   height_p99                 99th percentile of y + r over the disks at the end (nearest rank:
+///                              the ⌈0.99·n⌉-th smallest): the pile's top, blind to the 1 % of
+///                              disks that fly or bounce above it
+///   max_height                 max over disks of y + r at the end (one flying disk sets it; it
+///                              was `top_height` before issue 14; readRecord maps the old name)
+///   surface_0 … surface_7      the surface profile: the world's width cut into kSurfaceBins equal
+///                              bins by disk centre x (clamped into the world), the 99th
+///                              percentile of y + r in each, as height_p99; empty for an empty bin
 ///   com_height                 mass-weighted mean y at the end (centre of mass)
 ///   max_speed                  fastest disk at the end (unit: m/s)
 ///   unstable_step, unstable_particle   where an unstable run failed
 ///   wall_s, particle_steps_per_s       timing (machine-dependent: every other column is physics)
 extern const std::vector<std::string> kMetricColumns;
+/// The bins of the surface profile (surface_0 … surface_<kSurfaceBins−1> in kMetricColumns).
+inline constexpr int kSurfaceBins = 8;
 /// The columns that depend on the machine, not on the physics.
 extern const std::vector<std::string> kTimingColumns;
 

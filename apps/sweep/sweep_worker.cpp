@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <new>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -23,6 +24,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The nearest-rank 99th percentile of `values` (the ⌈0.99·n⌉-th smallest); reorders them.
+double percentile99(std::vector<double>& values) {
+    const std::size_t rank = (99 * values.size() + 99) / 100; // ⌈0.99·n⌉, exact in integers
+    const auto at = values.begin() + static_cast<std::ptrdiff_t>(rank - 1);
+    std::nth_element(values.begin(), at, values.end());
+    return *at;
+}
+
 /// End-of-run metrics from the state (run_record.hpp lists their meaning).
 void finalMetrics(const Simulation& sim, const Observables& first, double peak_overlap, double wall,
                   std::int64_t steps_done, RunRecord& record) {
@@ -31,10 +40,16 @@ void finalMetrics(const Simulation& sim, const Observables& first, double peak_o
     const ParticleConstants constants = sim.constants();
     const Observables& o = snapshot.observables;
     const std::size_t n = sim.particleCount();
-    double top = -INFINITY, mass_y = 0.0, mass = 0.0, max_speed2 = 0.0;
+    const double width = sim.scene().world_size[0];
+    std::vector<double> tops(n);
+    std::vector<std::vector<double>> bins(kSurfaceBins);
+    double mass_y = 0.0, mass = 0.0, max_speed2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-        const double y = snapshot.position[2 * i + 1];
-        top = std::max(top, y + constants.radius[i]);
+        const double x = snapshot.position[2 * i], y = snapshot.position[2 * i + 1];
+        tops[i] = y + constants.radius[i];
+        const double cell = std::floor(x / width * kSurfaceBins);
+        const int bin = cell >= kSurfaceBins - 1 ? kSurfaceBins - 1 : cell <= 0 ? 0 : static_cast<int>(cell);
+        bins[static_cast<std::size_t>(bin)].push_back(tops[i]);
         mass_y += constants.mass[i] * y;
         mass += constants.mass[i];
         const double vx = snapshot.velocity[2 * i], vy = snapshot.velocity[2 * i + 1];
@@ -51,7 +66,11 @@ void finalMetrics(const Simulation& sim, const Observables& first, double peak_o
     m["peak_overlap"] = numberText(std::max(peak_overlap, o.max_overlap));
     m["contact_count"] = numberText(static_cast<std::int64_t>(o.contact_count));
     if (n > 0) {
-        m["top_height"] = numberText(top);
+        m["max_height"] = numberText(*std::max_element(tops.begin(), tops.end()));
+        m["height_p99"] = numberText(percentile99(tops));
+        for (int b = 0; b < kSurfaceBins; ++b)
+            if (auto& in_bin = bins[static_cast<std::size_t>(b)]; !in_bin.empty())
+                m["surface_" + std::to_string(b)] = numberText(percentile99(in_bin));
         m["com_height"] = numberText(mass > 0 ? mass_y / mass : 0.0);
         m["max_speed"] = numberText(std::sqrt(max_speed2));
     }
@@ -80,7 +99,18 @@ int runWorker(const WorkerArgs& args) {
     record.run = dir.filename().string();
     record.backend = args.backend;
     record.threads = args.threads;
+    // Every warning goes to the log as `particles run` prints it, and is counted; the first is
+    // an ok run's message, so a sweep shows that something went wrong without opening the logs.
+    std::int64_t warning_count = 0;
+    std::string first_warning;
+    const auto warn = [&](const std::vector<std::string>& warnings) {
+        for (const auto& w : warnings) {
+            fmt::print(stderr, "particles: warning: {}\n", w);
+            if (warning_count++ == 0) first_warning = oneLine(w);
+        }
+    };
     const auto fail = [&](const char* status, int code, const std::string& message) {
+        record.metrics["warnings"] = numberText(warning_count);
         record.status = status;
         record.exit_code = code;
         record.message = oneLine(message);
@@ -92,6 +122,7 @@ int runWorker(const WorkerArgs& args) {
     std::unique_ptr<Executor> executor;
     std::unique_ptr<Simulation> sim;
     Scene scene;
+    std::int64_t total_steps = 0;
     try {
         scene = loadScene((dir / "scene.toml").string());
         executor = makeExecutor(args.backend, args.threads);
@@ -101,7 +132,11 @@ int runWorker(const WorkerArgs& args) {
         options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
         std::vector<std::string> warnings;
         sim = Simulation::create(scene, *executor, options, &warnings);
-        printWarnings(warnings);
+        warn(warnings);
+        if (sim->relaxReport().ran && !sim->relaxReport().converged) warn({sim->relaxReport().summary()});
+        record.metrics["dt"] = numberText(sim->dt());
+        // The run's length is known only now: a time.duration needs the step.
+        total_steps = scene.time.stepsFor(sim->dt());
     } catch (const ConfigError& e) {
         return fail("error", 2, e.what());
     } catch (const std::bad_alloc&) {
@@ -110,7 +145,6 @@ int runWorker(const WorkerArgs& args) {
         return fail("error", 1, e.what());
     }
 
-    const std::int64_t total_steps = scene.time.steps;
     const std::int64_t every = std::max<std::int64_t>(scene.output.every, 1);
     const std::size_t n = sim->particleCount();
     record.metrics["particles"] = numberText(static_cast<std::int64_t>(n));
@@ -138,12 +172,14 @@ int runWorker(const WorkerArgs& args) {
             parameters.threads = executor->concurrency();
             parameters.dt = sim->dt();
             parameters.box = scene.world_size;
+            parameters.storage = frameStorage(scene.output);
             writer = H5mdWriter::create((dir / "trajectory.h5").string(), parameters, sim->constants());
             writeFrame();
         }
         while (sim->step() < total_steps && !stopRequested()) {
             const std::int64_t next_frame = (sim->step() / every + 1) * every;
             sim->advance(std::min({total_steps, next_frame, sim->step() + 256}) - sim->step());
+            warn(sim->takeWarnings());
             if (sim->step() % every == 0) {
                 peak_overlap = std::max(peak_overlap, sim->observables().max_overlap);
                 if (writer) writeFrame();
@@ -152,6 +188,7 @@ int runWorker(const WorkerArgs& args) {
         if (writer && sim->step() != last_frame_step) writeFrame();
         if (writer) writer->close();
     } catch (const SimulationError& e) {
+        warn(sim->takeWarnings());
         record.metrics["steps"] = numberText(e.step());
         record.metrics["unstable_step"] = numberText(e.step());
         record.metrics["unstable_particle"] = numberText(e.particleId());
@@ -183,9 +220,12 @@ int runWorker(const WorkerArgs& args) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     record.metrics["steps"] = numberText(sim->step());
     finalMetrics(*sim, first, peak_overlap, wall, sim->step(), record);
+    record.metrics["warnings"] = numberText(warning_count);
+    record.message = first_warning;
     record.status = "ok";
     record.exit_code = 0;
-    fmt::print("particles sweep: run {}: ok, {} particles, {} steps, {:.3f} s\n", record.run, n, sim->step(), wall);
+    fmt::print("particles sweep: run {}: ok, {} particles, {} steps, {:.3f} s, {} warning{}\n", record.run, n, sim->step(),
+               wall, warning_count, warning_count == 1 ? "" : "s");
     writeRecord(metrics_path, record);
     return 0;
 }

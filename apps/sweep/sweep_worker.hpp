@@ -4,8 +4,9 @@
 // throw, run out of memory, crash — it cannot take the sweep down).
 //
 // The worker reads RUNDIR/scene.toml (the resolved scene the sweep wrote, every override applied,
-// time.steps the run's length), simulates it with the library, samples the observables every
-// output.every steps, and writes RUNDIR/metrics.json last (run_record.hpp): status ok (exit 0),
+// time.steps or time.duration the run's length: TimeSettings::stepsFor of the run's dt), simulates
+// it with the library, samples the observables every output.every steps, prints every warning
+// to its log and counts them, and writes RUNDIR/metrics.json last (run_record.hpp): status ok (exit 0),
 // unstable (exit 3) or error (exit 2 for a scene the engine refuses, 1 otherwise). With
 // `trajectory` it writes RUNDIR/trajectory.h5 as `particles run` would. Stopped by SIGINT/SIGTERM
 // it exits 130/143 at the next block of steps and writes no metrics.json: the run is unfinished

@@ -814,7 +814,7 @@ damping = 2.0
 
 // --- info ---------------------------------------------------------------------------------------
 
-/// The lines of info's pipeline section, trimmed.
+/// The lines of info's pipeline section, trimmed (without the '#' that makes them TOML comments).
 std::vector<std::string> pipelineLines(const std::string& info) {
     std::vector<std::string> lines;
     const std::size_t at = info.find("# pipeline");
@@ -822,8 +822,8 @@ std::vector<std::string> pipelineLines(const std::string& info) {
     std::istringstream in(info.substr(at));
     std::string line;
     std::getline(in, line); // the heading
-    while (std::getline(in, line) && !line.empty() && line[0] != '#') {
-        const std::size_t first = line.find_first_not_of(' ');
+    while (std::getline(in, line) && line.rfind("#  ", 0) == 0) {
+        const std::size_t first = line.find_first_not_of(" #");
         if (first == std::string::npos) break;
         lines.push_back(line.substr(first));
     }
@@ -850,6 +850,39 @@ TEST_F(Cli, InfoShowsPipelineAndTimeStep) {
     EXPECT_CONTAINS(r.out, "steps per contact");
     EXPECT_CONTAINS(r.out, "4000 particles");
     EXPECT_FALSE(fs::exists(path("default.h5"))) << "info must not write the trajectory";
+}
+
+// Issue 14: `info S > resolved.toml; run resolved.toml` failed on the pipeline lines (not TOML)
+// and the header came twice. Everything after the resolved scene is a comment now: the output
+// runs as it is, and is a fixed point of info.
+TEST_F(Cli, InfoOutputIsARunnableScene) {
+    const Result info = run("info " + quote(kDefaultScene) + " --set particles.count=300 --set time.steps=40");
+    ASSERT_EQ(info.status, 0) << info.all();
+    writeText(dir() / "resolved.toml", info.out);
+    EXPECT_GT(std::count(info.out.begin(), info.out.end(), '\n'), 40);
+    EXPECT_EQ(lineOf(info.out, "resolved scene"), 1) << info.out;
+    const std::size_t second = info.out.find("resolved scene", info.out.find("resolved scene") + 1);
+    EXPECT_EQ(second, std::string::npos) << "the heading twice:\n" << info.out;
+    const Result ran = run("run resolved.toml -o resolved.h5 -q");
+    ASSERT_EQ(ran.status, 0) << ran.all() << "\n--- resolved.toml:\n" << info.out;
+    EXPECT_TRUE(fs::exists(path("resolved.h5")));
+    const Result again = run("info resolved.toml");
+    ASSERT_EQ(again.status, 0) << again.all();
+    // The same scene and the same derived lines; only the heading's file name differs.
+    auto body = [](const std::string& text) { return text.substr(text.find('\n')); };
+    EXPECT_EQ(body(again.out), body(info.out));
+}
+
+// Issue 14: `info live.h5` said "invalid utf-8 sequence". An HDF5 file is recognised by its
+// signature and refused as what it is, with what to do instead.
+TEST_F(Cli, InfoOfAnHdf5FileSaysSo) {
+    scene("small.toml", smallScene(20));
+    ASSERT_EQ(run("run small.toml --steps 10 -o live.h5 -q").status, 0);
+    const Result r = run("info live.h5");
+    EXPECT_EQ(r.status, 2) << r.all();
+    EXPECT_CONTAINS(r.err, "'live.h5' is an HDF5 file");
+    EXPECT_CONTAINS(r.err, "particles render --from live.h5");
+    EXPECT_LACKS(r.err, "utf-8");
 }
 
 TEST_F(Cli, InfoOfAGravityOnlySceneHasNoGridContactsOrWalls) {
@@ -905,6 +938,187 @@ TEST_F(Cli, SetWithATypoSuggestsTheKey) {
     EXPECT_EQ(run_typo.status, 2) << run_typo.all();
     EXPECT_CONTAINS(run_typo.err, "did you mean");
     EXPECT_FALSE(fs::exists(path("out.h5")));
+}
+
+// --- issue 14: resumed runs keep the overlap monitor's record; live files; frame storage -------
+
+/// Two disks bouncing between the walls of a box, each impact deeper than the warning threshold
+/// (10 % of a radius), the deepest in the first 10000 steps, later ones shallower (damping).
+std::string bounceScene() {
+    return R"([world]
+size = [40.0, 40.0]
+
+[time]
+dt = "auto"
+steps = 20000
+
+[[particles]]
+spawn = "list"
+positions = [[10.0, 20.0], [30.0, 12.0]]
+velocities = [[0.0, -10.0], [7.0, 9.0]]
+radius = 1.0
+
+[contacts]
+stiffness = 1e4
+damping = 1.0
+
+[walls]
+stiffness = 1e4
+damping = 1.0
+)";
+}
+
+/// The lines of `text` that start with `prefix`, in order.
+std::vector<std::string> linesStartingWith(const std::string& text, const std::string& prefix) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind(prefix, 0) == 0) lines.push_back(line);
+    return lines;
+}
+
+// Issue 14, item 5: a run stopped half way and resumed reports what the uninterrupted run reports:
+// the same deepest overlap of the run (its depth and step, from the first half) and the same
+// warnings, none more. The checkpoint carries the monitor's record. Before, the resumed run began
+// from zero: a warning at step 12348 the straight run never printed, and "deepest overlap of the
+// run: 0.1734 m … at step 12369" instead of 0.1765 m at step 2448.
+TEST_F(Cli, AResumedRunReportsTheWholeRunsDeepestOverlapAndWarnings) {
+    const std::string file = scene("bounce.toml", bounceScene());
+    const Result straight = run("run " + quote(file) + " --steps 20000 --every 500 -o S.h5");
+    ASSERT_EQ(straight.status, 0) << straight.all();
+    const Result first = run("run " + quote(file) + " --steps 10000 --every 500 -o R.h5");
+    ASSERT_EQ(first.status, 0) << first.all();
+    const Result second = run("run --resume R.h5 --steps 20000");
+    ASSERT_EQ(second.status, 0) << second.all();
+
+    const auto deepest = linesStartingWith(straight.out, "deepest overlap of the run:");
+    ASSERT_EQ(deepest.size(), 1u) << straight.all();
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(deepest[0], m, std::regex(R"(at step (\d+))"))) << deepest[0];
+    EXPECT_LT(std::stol(m[1]), 10000) << "the scene's deepest overlap must come before the stop";
+    EXPECT_EQ(linesStartingWith(second.out, "deepest overlap of the run:"), deepest) << second.all();
+
+    const auto warnings = linesStartingWith(straight.err, "particles: warning:");
+    ASSERT_FALSE(warnings.empty()) << "the scene must warn: " << straight.all();
+    std::vector<std::string> interrupted = linesStartingWith(first.err, "particles: warning:");
+    for (const auto& w : linesStartingWith(second.err, "particles: warning:")) interrupted.push_back(w);
+    EXPECT_EQ(interrupted, warnings) << "first half:\n" << first.err << "\nresumed:\n" << second.err;
+    // The physics resumed bit for bit, as before.
+    expectSameCheckpoint(readResumeData(path("S.h5")).checkpoint, readResumeData(path("R.h5")).checkpoint);
+    EXPECT_EQ(readResumeData(path("R.h5")).checkpoint.overlap.deepest,
+              readResumeData(path("S.h5")).checkpoint.overlap.deepest);
+}
+
+// Issue 14, item 14: an overlap just past the threshold reads as past it ("10.03 %", not "10 %
+// (warning above 10 %)").
+TEST_F(Cli, AnOverlapWarningShowsTheDigitsThatPutItAboveTheThreshold) {
+    const Result r = run("run " + quote(scene("bounce.toml", bounceScene())) + " --steps 3000 -q");
+    ASSERT_EQ(r.status, 0) << r.all();
+    const auto warnings = linesStartingWith(r.err, "particles: warning:");
+    ASSERT_FALSE(warnings.empty()) << r.all();
+    for (const auto& w : warnings) {
+        std::smatch m;
+        ASSERT_TRUE(std::regex_search(w, m, std::regex(R"(= ([0-9.]+) % of the smallest radius \(warning above ([0-9.]+) %\))")))
+            << w;
+        EXPECT_GT(std::stod(m[1]), std::stod(m[2])) << w;
+    }
+    EXPECT_CONTAINS(warnings[0], "= 10.03 % of the smallest radius (warning above 10 %)");
+}
+
+// Issue 14, item 10: a trajectory can be read while `particles run` writes it. Before, every
+// reader's open failed with "unable to lock file, errno = 11" (HDF5 locks a file it writes).
+TEST_F(Cli, ATrajectoryIsReadableWhileTheRunWritesIt) {
+    const std::string live = path("live.h5");
+    const pid_t pid = spawnBackground({"run", kDefaultScene, "--steps", "100000000", "--every", "100", "-o", live, "-q"},
+                                      path("live.out"), path("live.err"));
+    ASSERT_GT(pid, 0);
+    auto running = [pid] {
+        siginfo_t info{};
+        return ::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0;
+    };
+    // The library's reader (spawn = "file", and what render --from shares), then h5py, then render.
+    std::vector<std::vector<double>> frames;
+    std::string failure;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (frames.size() < 3 && running() && std::chrono::steady_clock::now() < give_up) {
+        try {
+            if (fs::exists(live)) {
+                LoadedFrame frame = readLastFrame(live);
+                if (frame.position.size() != 2u * 4000) failure = "a frame of " + std::to_string(frame.position.size() / 2) + " disks";
+                if (frames.empty() || frame.position != frames.back()) frames.push_back(std::move(frame.position));
+            }
+        } catch (const std::exception& error) {
+            // Before the first frame is complete the file holds none; later every read must succeed.
+            if (!frames.empty()) failure = error.what();
+        }
+        if (!failure.empty()) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    std::string h5py_out, render_out;
+    const bool h5py = hasTool("/usr/bin/python3") && shell("/usr/bin/python3 -c 'import h5py'").empty();
+    if (h5py && failure.empty()) {
+        // h5py's plain open (default locking), twice: the count of frames grows in between.
+        const std::string script = "import h5py, time\n"
+                                   "def frames():\n"
+                                   "    for attempt in range(50):\n"
+                                   "        try:\n"
+                                   "            with h5py.File('" + live + "', 'r') as f:\n"
+                                   "                return int(f['particles/all'].attrs['frames'])\n"
+                                   "        except OSError as error:\n"
+                                   "            if 'lock' in str(error) and 'sblock' not in str(error): raise\n"
+                                   "            time.sleep(0.02)\n"
+                                   "a = frames(); time.sleep(1.0); b = frames()\n"
+                                   "print('frames', a, b)\n";
+        writeText(dir() / "follow.py", script);
+        h5py_out = shell("/usr/bin/python3 " + quote(path("follow.py")));
+    }
+    const bool render = run("render --help").status == 0;
+    if (render && failure.empty()) render_out = run("render --from " + quote(live) + " --still live.png -q").all();
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+
+    EXPECT_TRUE(failure.empty()) << failure;
+    EXPECT_GE(frames.size(), 3u) << "the frames read did not change while the run wrote:\n" << readText(path("live.err"));
+    if (h5py) {
+        std::smatch m;
+        ASSERT_TRUE(std::regex_search(h5py_out, m, std::regex(R"(frames (\d+) (\d+))"))) << h5py_out;
+        EXPECT_GT(std::stol(m[2]), std::stol(m[1])) << h5py_out;
+    }
+    if (render) {
+        EXPECT_TRUE(fs::exists(path("live.png"))) << render_out;
+    }
+}
+
+// Issue 14, item 12: output.compression = "deflate" and output.precision = "float32". The frames
+// read back (float32: rounded once from what the float64 file stores), the checkpoint stays
+// float64 so --resume continues bit for bit, and the file is smaller.
+TEST_F(Cli, DeflatedFloat32FramesReadBackAndResumeBitForBit) {
+    const std::string file = scene("small.toml", smallScene());
+    const std::string storage = " --set output.compression=deflate --set output.precision=float32";
+    ASSERT_EQ(run("run " + quote(file) + " --steps 600 --every 20 -o A.h5 -q").status, 0);
+    const Result b = run("run " + quote(file) + storage + " --steps 300 --every 20 -o B.h5 -q");
+    ASSERT_EQ(b.status, 0) << b.all();
+    const Result c = run("run --resume B.h5 --steps 600 -q");
+    ASSERT_EQ(c.status, 0) << c.all();
+
+    expectSameCheckpoint(readResumeData(path("A.h5")).checkpoint, readResumeData(path("B.h5")).checkpoint);
+    const LoadedFrame a = readLastFrame(path("A.h5")), f = readLastFrame(path("B.h5"));
+    ASSERT_EQ(a.position.size(), f.position.size());
+    for (std::size_t i = 0; i < a.position.size(); ++i) {
+        ASSERT_EQ(f.position[i], static_cast<double>(static_cast<float>(a.position[i]))) << i;
+        ASSERT_EQ(f.velocity[i], static_cast<double>(static_cast<float>(a.velocity[i]))) << i;
+    }
+    EXPECT_EQ(frameCount(path("B.h5")), frameCount(path("A.h5")));
+    // 500 disks: frames of 8 KiB and 4 KiB of float64 and float32 pairs, on pages of 4 KiB (h5md_writer.cpp).
+    EXPECT_LT(fs::file_size(path("B.h5")), 3 * fs::file_size(path("A.h5")) / 4);
+    // The resolved scene stored in the file says how it stores its frames.
+    const ResumeData stored = readResumeData(path("B.h5"));
+    EXPECT_CONTAINS(stored.parameters.scene_toml, "compression = \"deflate\"");
+    EXPECT_CONTAINS(stored.parameters.scene_toml, "precision = \"float32\"");
+    const std::string check = kSourceDir + "/scripts/check_h5md.py";
+    if (hasTool("/usr/bin/python3") && shell("/usr/bin/python3 -c 'import h5py'").empty()) {
+        EXPECT_EQ(shell("/usr/bin/python3 " + quote(check) + " " + quote(path("B.h5"))), "");
+    }
 }
 
 } // namespace

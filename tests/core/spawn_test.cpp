@@ -10,8 +10,10 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "core/spawn.hpp"
 #include "particles/errors.hpp"
 #include "support/world_fixture.hpp"
 
@@ -365,6 +367,187 @@ velocity = [-1.0, 2.0]
     }
     EXPECT_NEAR(s.vx(6), -1.0, 1e-12);
     EXPECT_NEAR(s.vy(6), 2.0, 1e-12);
+}
+
+// --- random initial velocities (issue 14, item 11) ---------------------------------------------
+
+/// The spawned state itself (core/spawn.cpp), before the engine's v·dt/dt round trip.
+detail::SpawnedParticles spawned(const std::string& toml) {
+    return detail::spawnParticles(parseScene(toml, "spawn.toml"), {});
+}
+
+/// Sample mean, standard deviation and kurtosis (E[(x − μ)⁴]/σ⁴, 3 for a Gaussian).
+struct Moments {
+    double mean = 0.0, sd = 0.0, kurtosis = 0.0;
+};
+Moments moments(const std::vector<double>& v) {
+    Moments m;
+    for (double x : v) m.mean += x;
+    m.mean /= static_cast<double>(v.size());
+    double m2 = 0.0, m4 = 0.0;
+    for (double x : v) {
+        const double d = (x - m.mean) * (x - m.mean);
+        m2 += d;
+        m4 += d * d;
+    }
+    m2 /= static_cast<double>(v.size());
+    m4 /= static_cast<double>(v.size());
+    m.sd = std::sqrt(m2);
+    m.kurtosis = m4 / (m2 * m2);
+    return m;
+}
+
+constexpr const char* kSpreadGroup = R"(
+[[particles]]
+count = 20000
+radius = 0.45
+spacing = 1.0
+velocity = [3.0, -4.0]
+velocity_spread = 2.0
+)";
+
+// velocity_spread = σ: each component is the group's velocity plus a Gaussian of deviation σ,
+// independent between components and disks. N = 20000: the bounds are 4 standard errors.
+TEST(Spawn, VelocitySpreadGivesEachComponentTheGroupsMeanAndDeviation) {
+    const auto p = spawned(world(200, 200) + kSpreadGroup);
+    ASSERT_EQ(p.size(), 20000u);
+    const double n = static_cast<double>(p.size());
+    const Moments x = moments(p.vx), y = moments(p.vy);
+    EXPECT_NEAR(x.mean, 3.0, 4 * 2.0 / std::sqrt(n));
+    EXPECT_NEAR(y.mean, -4.0, 4 * 2.0 / std::sqrt(n));
+    EXPECT_NEAR(x.sd, 2.0, 4 * 2.0 / std::sqrt(2 * n));
+    EXPECT_NEAR(y.sd, 2.0, 4 * 2.0 / std::sqrt(2 * n));
+    EXPECT_NEAR(x.kurtosis, 3.0, 4 * std::sqrt(24.0 / n)); // Gaussian tails, not uniform (1.8)
+    EXPECT_NEAR(y.kurtosis, 3.0, 4 * std::sqrt(24.0 / n));
+    double within = 0.0, correlation = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        within += std::abs(p.vx[i] - 3.0) < 2.0 ? 1.0 : 0.0;
+        correlation += (p.vx[i] - x.mean) * (p.vy[i] - y.mean);
+    }
+    EXPECT_NEAR(within / n, 0.682689, 4 * std::sqrt(0.68 * 0.32 / n)); // P(|z| < 1)
+    EXPECT_NEAR(correlation / (n * x.sd * y.sd), 0.0, 4 / std::sqrt(n));
+    // Neighbours are independent too: no correlation between disk i and disk i + 1.
+    double lag = 0.0;
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) lag += (p.vx[i] - x.mean) * (p.vx[i + 1] - x.mean);
+    EXPECT_NEAR(lag / ((n - 1) * x.sd * x.sd), 0.0, 4 / std::sqrt(n));
+}
+
+// temperature = T (k_B = 1): σ = √(T/m) per disk, so that ⟨½ m v_x²⟩ = ½ T for light and heavy
+// disks alike (equipartition), whatever the radius spread.
+TEST(Spawn, TemperatureGivesEveryDiskTheSameMeanKineticEnergy) {
+    const auto p = spawned(world(300, 300) + R"(
+[[particles]]
+count = 20000
+radius = [0.5, 1.0]
+spacing = 2.1
+density = 2.0
+temperature = 5.0
+)");
+    ASSERT_EQ(p.size(), 20000u);
+    std::vector<std::size_t> order(p.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.mass[a] < p.mass[b]; });
+    const std::size_t half = order.size() / 2;
+    for (const auto& [first, last, name] : {std::tuple{std::size_t{0}, half, "light half"},
+                                            std::tuple{half, order.size(), "heavy half"}}) {
+        SCOPED_TRACE(name);
+        double energy = 0.0, vx = 0.0;
+        for (std::size_t k = first; k < last; ++k) {
+            const std::size_t i = order[k];
+            energy += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
+            vx += p.vx[i];
+        }
+        const double count = static_cast<double>(last - first);
+        // Σ of 2·count χ²₁ terms / 2: relative standard error 1/√count.
+        EXPECT_NEAR(energy / count, 5.0, 5.0 * 4 / std::sqrt(count));
+        EXPECT_NEAR(vx / count, 0.0, 4 * std::sqrt(5.0 / p.mass[order[first]] / count));
+    }
+    // Disk by disk: v·√(m/T) is a standard normal deviate, so light disks move faster (σ ∝ 1/√m).
+    std::vector<double> z;
+    for (std::size_t i = 0; i < p.size(); ++i) z.push_back(p.vy[i] * std::sqrt(p.mass[i] / 5.0));
+    const Moments m = moments(z);
+    const double n = static_cast<double>(z.size());
+    EXPECT_NEAR(m.mean, 0.0, 4 / std::sqrt(n));
+    EXPECT_NEAR(m.sd, 1.0, 4 / std::sqrt(2 * n));
+    EXPECT_NEAR(m.kurtosis, 3.0, 4 * std::sqrt(24.0 / n));
+}
+
+// The velocities come from the group's seed on a stream of their own: the same seed gives the same
+// velocities bit for bit (on every backend: spawning is serial), another seed others, and turning
+// them on moves no disk and changes no radius.
+TEST(Spawn, RandomVelocitiesAreReproducibleBySeedAndMoveNoDisk) {
+    const std::string group = "[[particles]]\nspawn = \"random\"\ncount = 300\nradius = [0.5, 1.0]\n";
+    const auto a = spawned(world(100, 100) + group + "velocity_spread = 1.5\nseed = 42\n");
+    const auto b = spawned(world(100, 100) + group + "velocity_spread = 1.5\nseed = 42\n");
+    const auto c = spawned(world(100, 100) + group + "velocity_spread = 1.5\nseed = 43\n");
+    const auto still = spawned(world(100, 100) + group + "seed = 42\n");
+    EXPECT_EQ(a.vx, b.vx);
+    EXPECT_EQ(a.vy, b.vy);
+    EXPECT_NE(a.vx, c.vx);
+    EXPECT_EQ(a.x, still.x);
+    EXPECT_EQ(a.y, still.y);
+    EXPECT_EQ(a.radius, still.radius);
+    EXPECT_EQ(still.vx, std::vector<double>(300, 0.0));
+    const State reference = spawn(world(100, 100) + group + "velocity_spread = 1.5\nseed = 42\n");
+    for (const auto& config : allBackendConfigs()) {
+        TestWorld w = makeWorld(world(100, 100) + group + "velocity_spread = 1.5\nseed = 42\n", config.backend, config.threads);
+        EXPECT_EQ(stateOf(*w.sim).snapshot.velocity, reference.snapshot.velocity) << config.backend << " x " << config.threads;
+    }
+    // In the engine, step 0 reports them (up to the v·dt/dt round trip).
+    for (std::size_t i = 0; i < 300; ++i) EXPECT_NEAR(reference.vx(i), a.vx[i], 1e-12);
+}
+
+// The same on every platform: the deviates are Marsaglia's polar method on splitmix64 with a log
+// of IEEE-754 arithmetic only (core/spawn.cpp), no libm transcendental, no std::normal_distribution.
+// These bits were printed by this implementation; a platform or a change that gives others fails.
+TEST(Spawn, RandomVelocitiesArePinnedBitForBit) {
+    const auto p = spawned(world(100, 100) + R"(
+[[particles]]
+spawn = "list"
+positions = [[10.0, 10.0], [20.0, 10.0], [30.0, 10.0], [40.0, 10.0]]
+velocities = [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
+velocity_spread = 1.0
+seed = 1
+)");
+    ASSERT_EQ(p.size(), 4u);
+    // (1, 0) and (0, 1) plus the deviates; disks 2 and 3 have the deviates alone.
+    const std::vector<double> vx{0x1.a72bfbad66adfp+0, 0x1.6b3078d71d3c2p+0, -0x1.2e37cbc524a8ep+0, -0x1.45b0255bc9fe5p-2};
+    const std::vector<double> vy{0x1.18915a4648bb9p-3, -0x1.2dbf851a7d53ap-1, -0x1.b4613474706dep+0, 0x1.f147c5f93a31ep-1};
+    for (std::size_t i = 0; i < 4; ++i) {
+        EXPECT_EQ(p.vx[i], vx[i]) << i << ": " << std::hexfloat << p.vx[i];
+        EXPECT_EQ(p.vy[i], vy[i]) << i << ": " << std::hexfloat << p.vy[i];
+    }
+}
+
+TEST(Spawn, VelocitySpreadAndTemperatureAreCheckedByTheParser) {
+    const std::string base = world(100, 100) + "[[particles]]\ncount = 4\n";
+    auto error = [](const std::string& toml) {
+        try {
+            (void)parseScene(toml, "scene.toml");
+        } catch (const ConfigError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_CONTAINS(error(base + "velocity_spread = 1.0\ntemperature = 2.0\n"), "particles[0].temperature");
+    EXPECT_CONTAINS(error(base + "velocity_spread = 1.0\ntemperature = 2.0\n"), "not both");
+    EXPECT_CONTAINS(error(base + "velocity_spread = -1.0\n"), "particles[0].velocity_spread");
+    EXPECT_CONTAINS(error(base + "temperature = inf\n"), "must be finite");
+    // A file group's velocities are the file's.
+    EXPECT_CONTAINS(error(world(100, 100) + "[[particles]]\nspawn = \"file\"\nfile = \"a.h5\"\ntemperature = 1.0\n"),
+                    "not used with spawn = \"file\"");
+    // The resolved scene writes the one in use, and reads back the same.
+    for (const char* key : {"velocity_spread = 0.5\n", "temperature = 0.25\n", ""}) {
+        SCOPED_TRACE(key);
+        const Scene s = parseScene(base + key, "scene.toml");
+        const std::string text = sceneToToml(s);
+        const Scene back = parseScene(text, "resolved.toml");
+        EXPECT_EQ(back.groups[0].velocity_spread, s.groups[0].velocity_spread);
+        EXPECT_EQ(back.groups[0].temperature, s.groups[0].temperature);
+        const std::string again = sceneToToml(back);
+        EXPECT_EQ(again.substr(again.find('\n')), text.substr(text.find('\n'))); // after the header naming the source
+        EXPECT_CONTAINS(text, std::string(*key != '\0' ? key : "velocity_spread = 0.0\n"));
+    }
 }
 
 // --- what does not fit ------------------------------------------------------------------------

@@ -1,11 +1,13 @@
 // particles::h5md: the H5MD 1.1 layout checked with the raw HDF5 C API, checkpoint round trips,
 // resume truncation, the last-frame reader on our files and on another writer's, and errors.
+#include <fcntl.h>
 #include <hdf5.h>
 #include <signal.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -119,6 +121,10 @@ Checkpoint sampleCheckpoint(std::size_t n, std::int64_t step) {
         c.radius.push_back(0.5 + 0.1 * v);
         c.inv_mass.push_back(1.0 / (1.0 + v));
     }
+    c.overlap.deepest = std::nextafter(0.25 + 1e-3 * static_cast<double>(step), 1e9);
+    c.overlap.deepest_step = step / 2 + 1;
+    c.overlap.warned = c.overlap.deepest / 3.0;
+    c.overlap.steps_over = 3 * step + 7;
     return c;
 }
 
@@ -458,6 +464,10 @@ TEST_F(H5mdTest, ResumeDataIsTheCheckpointBitForBit) {
     EXPECT_TRUE(bitwiseEqual(c.ay, expected.ay));
     EXPECT_TRUE(bitwiseEqual(c.radius, expected.radius));
     EXPECT_TRUE(bitwiseEqual(c.inv_mass, expected.inv_mass));
+    EXPECT_TRUE(bitwiseEqual(c.overlap.deepest, expected.overlap.deepest));
+    EXPECT_EQ(c.overlap.deepest_step, expected.overlap.deepest_step);
+    EXPECT_TRUE(bitwiseEqual(c.overlap.warned, expected.overlap.warned));
+    EXPECT_EQ(c.overlap.steps_over, expected.overlap.steps_over);
 }
 
 // --- crash consistency ---------------------------------------------------------------------------
@@ -491,6 +501,10 @@ void expectCheckpoint(const Checkpoint& c, const Checkpoint& expected) {
     const std::vector<double>* want[] = {&expected.x,  &expected.y,  &expected.dx,     &expected.dy,
                                          &expected.ax, &expected.ay, &expected.radius, &expected.inv_mass};
     for (std::size_t a = 0; a < std::size(got); ++a) EXPECT_TRUE(bitwiseEqual(*got[a], *want[a])) << "array " << a;
+    EXPECT_TRUE(bitwiseEqual(c.overlap.deepest, expected.overlap.deepest));
+    EXPECT_EQ(c.overlap.deepest_step, expected.overlap.deepest_step);
+    EXPECT_TRUE(bitwiseEqual(c.overlap.warned, expected.overlap.warned));
+    EXPECT_EQ(c.overlap.steps_over, expected.overlap.steps_over);
 }
 
 void expectIoError(const std::function<void()>& call, const std::string& path, const std::string& text);
@@ -859,6 +873,264 @@ TEST_F(H5mdTest, WritersKilledAtRandomMomentsLeaveReadableResumableFiles) {
             ADD_FAILURE() << error.what();
         }
     }
+}
+
+// --- the overlap monitor's record -------------------------------------------------------------
+
+// Issue 14, item 5: the checkpoint carries the overlap monitor's record, on the slot it belongs to,
+// so that a resumed run reports the deepest overlap of the whole run. A slot of an earlier file
+// lacks it: it reads as zero (the monitor starts afresh, as before) and is added on the next write.
+TEST_F(H5mdTest, CheckpointCarriesTheOverlapMonitorsRecord) {
+    const std::size_t n = 4;
+    const std::string path = file("overlap.h5");
+    writeStandardFile(path, n); // checkpoint of step 200 in slot 0
+    const Checkpoint c = sampleCheckpoint(n, 200);
+    {
+        File f = openRaw(path);
+        EXPECT_EQ(readRawAttribute<double>(f.get(), "/checkpoint/slot0", "overlap_deepest", H5T_NATIVE_DOUBLE),
+                  (std::vector<double>{c.overlap.deepest}));
+        EXPECT_EQ(readRawAttribute<std::int64_t>(f.get(), "/checkpoint/slot0", "overlap_deepest_step", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{101}));
+        EXPECT_EQ(readRawAttribute<double>(f.get(), "/checkpoint/slot0", "overlap_warned", H5T_NATIVE_DOUBLE),
+                  (std::vector<double>{c.overlap.warned}));
+        EXPECT_EQ(readRawAttribute<std::int64_t>(f.get(), "/checkpoint/slot0", "overlap_steps_over", H5T_NATIVE_INT64),
+                  (std::vector<std::int64_t>{607}));
+        // The slot never written holds an empty record, created with the file.
+        EXPECT_EQ(readRawAttribute<double>(f.get(), "/checkpoint/slot1", "overlap_deepest", H5T_NATIVE_DOUBLE),
+                  (std::vector<double>{0.0}));
+        EXPECT_TRUE(headerInOnePage(f.get(), "/checkpoint/slot0"));
+    }
+    expectCheckpoint(readResumeData(path).checkpoint, c);
+
+    // A file of an earlier version: no record on its slots.
+    {
+        File f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+        ASSERT_TRUE(f.valid());
+        for (const char* slot : detail::kCheckpointSlots)
+            for (const char* name : {"overlap_deepest", "overlap_deepest_step", "overlap_warned", "overlap_steps_over"})
+                ASSERT_GE(H5Adelete_by_name(f.get(), slot, name, H5P_DEFAULT), 0) << slot << "@" << name;
+    }
+    const Checkpoint old = readResumeData(path).checkpoint;
+    EXPECT_EQ(old.step, 200);
+    EXPECT_EQ(old.overlap.deepest, 0.0);
+    EXPECT_EQ(old.overlap.deepest_step, 0);
+    EXPECT_EQ(old.overlap.warned, 0.0);
+    EXPECT_EQ(old.overlap.steps_over, 0);
+    // Resumed by this version: the next checkpoint (slot 1) gets its record, and so does slot 0 after it.
+    for (const std::int64_t step : {300, 400}) {
+        auto writer = H5mdWriter::openForResume(path);
+        writer->writeFrame(sampleSnapshot(n, step, static_cast<int>(step / 100)));
+        writer->writeCheckpoint(sampleCheckpoint(n, step));
+        writer->close();
+        expectCheckpoint(readResumeData(path).checkpoint, sampleCheckpoint(n, step));
+    }
+}
+
+// --- frame storage: output.compression, output.precision ---------------------------------------
+
+/// The filters of a dataset, in order (H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, …).
+std::vector<H5Z_filter_t> filtersOf(hid_t f, const std::string& path) {
+    Dataset d(H5Dopen2(f, path.c_str(), H5P_DEFAULT));
+    PropertyList p(H5Dget_create_plist(d.get()));
+    std::vector<H5Z_filter_t> filters;
+    const int count = H5Pget_nfilters(p.get());
+    for (int i = 0; i < count; ++i) {
+        unsigned flags = 0, config = 0;
+        std::size_t values = 0;
+        char name[64];
+        filters.push_back(H5Pget_filter2(p.get(), static_cast<unsigned>(i), &flags, &values, nullptr, sizeof name,
+                                         name, &config));
+    }
+    return filters;
+}
+
+/// A frame of n disks whose values, like a real pile's, change smoothly from disk to disk.
+Snapshot smoothSnapshot(std::size_t n, std::int64_t step, int k) {
+    Snapshot s = sampleSnapshot(n, step, k);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = static_cast<double>(i) / static_cast<double>(n);
+        s.position[2 * i] = 300.0 * t + 0.01 * k + 1.0 / 3.0;
+        s.position[2 * i + 1] = 50.0 + 20.0 * std::sin(40.0 * t) + 0.1 * k;
+        s.velocity[2 * i] = 0.5 * std::cos(7.0 * t + k);
+        s.velocity[2 * i + 1] = -9.81 * 1e-3 * k + 1e-3 * t;
+    }
+    return s;
+}
+
+// Issue 14, item 12: shuffle + deflate and float32 frames. The per-particle series carry the
+// filters and the type; everything else (the checkpoint above all: --resume stays exact) stays
+// float64 and unfiltered. Every reader reads every combination, and a resumed writer appends in
+// the file's own storage.
+TEST_F(H5mdTest, FramesStoredDeflatedOrAsFloat32ReadBackAndResume) {
+    const std::size_t n = 3000;
+    struct Case {
+        const char* name;
+        FrameStorage storage;
+    };
+    FrameStorage deflate, float32, both;
+    deflate.deflate = true;
+    float32.float32 = true;
+    both.deflate = both.float32 = true;
+    hsize_t plain_bytes = 0;
+    for (const Case& c : {Case{"plain", {}}, Case{"deflate", deflate}, Case{"float32", float32}, Case{"both", both}}) {
+        SCOPED_TRACE(c.name);
+        const std::string path = file(std::string(c.name) + ".h5");
+        RunParameters parameters = sampleParameters();
+        parameters.storage = c.storage;
+        {
+            auto writer = H5mdWriter::create(path, parameters, sampleConstants(n));
+            for (int k = 0; k < 4; ++k) writer->writeFrame(smoothSnapshot(n, 100 * k, k));
+            writer->writeCheckpoint(sampleCheckpoint(n, 300));
+            writer->close();
+        }
+        const std::size_t bytes = c.storage.float32 ? 4 : 8;
+        const std::vector<H5Z_filter_t> expected_filters =
+            c.storage.deflate ? std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE}
+                              : std::vector<H5Z_filter_t>{};
+        hsize_t stored = 0;
+        {
+            File f = openRaw(path);
+            for (const char* element : {"/particles/all/position/value", "/particles/all/velocity/value"}) {
+                EXPECT_EQ(typeOf(f.get(), element), std::make_pair(H5T_FLOAT, bytes)) << element;
+                EXPECT_EQ(filtersOf(f.get(), element), expected_filters) << element;
+                EXPECT_EQ(chunkOf(f.get(), element), (std::vector<hsize_t>{1, n, 2})) << element;
+                Dataset d(H5Dopen2(f.get(), element, H5P_DEFAULT));
+                stored += H5Dget_storage_size(d.get());
+            }
+            for (const char* name : detail::kCheckpointDatasets) {
+                const std::string path_in_slot = std::string("/checkpoint/slot0/") + name;
+                EXPECT_EQ(typeOf(f.get(), path_in_slot).second, std::size_t{8}) << path_in_slot;
+                EXPECT_TRUE(filtersOf(f.get(), path_in_slot).empty()) << path_in_slot;
+            }
+            EXPECT_EQ(typeOf(f.get(), "/observables/total_energy/value"), std::make_pair(H5T_FLOAT, std::size_t{8}));
+            EXPECT_TRUE(filtersOf(f.get(), "/observables/total_energy/value").empty());
+        }
+        if (std::string_view(c.name) == "plain") {
+            plain_bytes = stored;
+        } else {
+            EXPECT_LT(stored, plain_bytes) << "stored bytes of position and velocity";
+        }
+        if (c.storage.float32 && !c.storage.deflate) {
+            EXPECT_EQ(stored, plain_bytes / 2);
+        }
+
+        // Values: exact, or rounded once to float32.
+        auto stored_value = [&](double v) { return c.storage.float32 ? static_cast<double>(static_cast<float>(v)) : v; };
+        auto expected_frame = [&](int k) {
+            Snapshot s = smoothSnapshot(n, 100 * k, k);
+            for (auto* part : {&s.position, &s.velocity})
+                for (double& v : *part) v = stored_value(v);
+            return s;
+        };
+        const LoadedFrame last = readLastFrame(path);
+        EXPECT_TRUE(last.position == expected_frame(3).position);
+        EXPECT_TRUE(last.velocity == expected_frame(3).velocity);
+        expectCheckpoint(readResumeData(path).checkpoint, sampleCheckpoint(n, 300)); // exact whatever the frames
+
+        auto writer = H5mdWriter::openForResume(path);
+        writer->writeFrame(smoothSnapshot(n, 400, 4));
+        writer->writeCheckpoint(sampleCheckpoint(n, 400));
+        writer->close();
+        EXPECT_TRUE(readLastFrame(path).position == expected_frame(4).position);
+        File f = openRaw(path);
+        EXPECT_EQ(typeOf(f.get(), "/particles/all/position/value"), std::make_pair(H5T_FLOAT, bytes));
+        EXPECT_EQ(readRows(f.get(), "/particles/all/velocity/value", 5).size(), 5 * 2 * n);
+    }
+}
+
+// --- reading a file while another process writes it ----------------------------------------------
+
+// Issue 14, item 10: `render --from live.h5` during `run` failed with "unable to lock file, errno =
+// 11" (HDF5 locks a file it writes exclusively). A child writes frames and checkpoints as a run
+// does; meanwhile the library's reader and a plain HDF5 open (what h5py does) read it: every read
+// of the library gets a whole frame, the frames grow, and no open fails on the lock. A second
+// writer is still refused, and leaves the file as it was.
+TEST_F(H5mdTest, ReadersFollowAFileThatAnotherProcessWrites) {
+    const std::size_t n = 2000;
+    const std::string path = file("live.h5");
+    int created[2], stop[2];
+    ASSERT_EQ(::pipe(created), 0);
+    ASSERT_EQ(::pipe(stop), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        ::close(stop[1]);
+        ::fcntl(stop[0], F_SETFL, O_NONBLOCK);
+        try {
+            auto writer = H5mdWriter::create(path, sampleParameters(), sampleConstants(n));
+            for (int k = 0; k < 20000; ++k) {
+                writer->writeFrame(sampleSnapshot(n, 100 * k, k));
+                writer->writeCheckpoint(sampleCheckpoint(n, 100 * k));
+                if (k == 0 && ::write(created[1], "c", 1) != 1) std::_Exit(3);
+                char byte = 0;
+                if (::read(stop[0], &byte, 1) == 1) break;
+                ::usleep(2000);
+            }
+            writer->close();
+        } catch (...) {
+            std::_Exit(2);
+        }
+        std::_Exit(0);
+    }
+    ::close(created[1]);
+    ::close(stop[0]);
+    char byte = 0;
+    const bool ready = ::read(created[0], &byte, 1) == 1;
+    ::close(created[0]);
+
+    int reads = 0, raw_opens = 0;
+    std::int64_t first = -1, last = -1;
+    std::vector<std::string> failures;
+    if (ready) {
+        const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+        while (std::chrono::steady_clock::now() < end && failures.size() < 5) {
+            try {
+                const LoadedFrame frame = readLastFrame(path);
+                if (frame.position.size() != 2 * n) {
+                    failures.push_back("a frame of " + std::to_string(frame.position.size() / 2) + " disks");
+                    continue;
+                }
+                const auto k = static_cast<std::int64_t>(std::llround((frame.position[0] - 1.0) / 1000.0));
+                const Snapshot expected = sampleSnapshot(n, 100 * k, static_cast<int>(k));
+                EXPECT_TRUE(frame.position == expected.position) << "a torn frame " << k;
+                EXPECT_TRUE(frame.velocity == expected.velocity) << "a torn frame " << k;
+                EXPECT_GE(k, last) << "went back";
+                if (first < 0) first = k;
+                last = k;
+                ++reads;
+            } catch (const IoError& error) {
+                failures.push_back(error.what());
+            }
+            // What h5py and h5dump do: a plain open with HDF5's default (locking) properties.
+            // Between two of the writer's flushes it may fail otherwise, but never on the lock.
+            const detail::Hdf5Context context(path);
+            try {
+                detail::ErrorPrintingOff quiet;
+                const File f = detail::openFile(context, H5F_ACC_RDONLY);
+                ++raw_opens;
+            } catch (const IoError& error) {
+                if (std::string_view(error.what()).find("unable to lock") != std::string_view::npos)
+                    failures.push_back(error.what());
+            }
+        }
+        // Another writer (a second `run -o live.h5`, h5py in mode "a") is refused.
+        EXPECT_THROW(H5mdWriter::create(path, sampleParameters(), sampleConstants(n)), IoError);
+        EXPECT_THROW(H5mdWriter::openForResume(path), IoError);
+    }
+    if (::write(stop[1], "s", 1) != 1) ADD_FAILURE() << "cannot stop the writer";
+    ::close(stop[1]);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(ready) << "the writer did not start";
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the writer failed: status " << status;
+    for (const auto& failure : failures) ADD_FAILURE() << failure;
+    EXPECT_GT(reads, 20);
+    EXPECT_GT(raw_opens, 0);
+    EXPECT_GT(last, first) << "the frames did not grow while read";
+    // The refused writers left the file whole: every frame the writer wrote is there.
+    const std::int64_t frames = readResumeData(path).checkpoint.step / 100 + 1;
+    EXPECT_GT(frames, last);
+    EXPECT_EQ(readLastFrame(path).position, sampleSnapshot(n, 100 * (frames - 1), static_cast<int>(frames - 1)).position);
 }
 
 // --- readLastFrame -----------------------------------------------------------------------------

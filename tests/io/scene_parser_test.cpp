@@ -696,7 +696,7 @@ INSTANTIATE_TEST_SUITE_P(BrokenScenes, SceneParserErrors, ::testing::ValuesIn(kB
 TEST(SceneParser, MisplacedKeyNamesItsHomeForEveryTable) {
     const std::pair<const char*, const char*> homes[] = {
         {"size", "[world]"},
-        {"precision", "[time]"},
+        {"precision", "[time] or [output]"},
         {"acceleration", "[gravity]"},
         {"overlap_warning", "[contacts]"},
         {"sides", "[walls]"},

@@ -1,8 +1,9 @@
 // The OSMesa renderer, read back pixel by pixel: colours at disk centres, disk size against the
 // world-to-frame scale, y up and the aspect ratio kept, background and letterbox, the outline /
 // grid / contact / attractor overlays, lines (walls, obstacles: their band, clipping, no change
-// without them), the legend. Every case runs with both disk methods (point
-// sprites and the binned full-screen pass), which must agree.
+// without them), colours by group, id and force, the legend (outside the world where a band has
+// room, translucent over it otherwise, titled by what the colours show). Every case runs with
+// both disk methods (point sprites and the binned full-screen pass), which must agree.
 //
 // Frames are small (≤ 320 × 240) and disks few, so the suite stays fast on two cores; most of
 // the time is llvmpipe compiling each shader once per renderer.
@@ -19,6 +20,8 @@
 
 #include "particles/errors.hpp"
 #include "particles/render.hpp"
+#include "particles/scene.hpp"
+#include "render/legend.hpp"
 
 namespace particles {
 // Test names and messages print "points" / "binned" instead of the enum's bytes.
@@ -27,6 +30,16 @@ inline void PrintTo(DiskMethod method, std::ostream* os) { *os << toString(metho
 
 namespace particles::test {
 namespace {
+
+// The frame colours of the default map, heat (FramePalette), under short names.
+const FramePalette& kHeatPalette = Colormap::byName("heat").palette();
+const Rgba8 kBackgroundColour = kHeatPalette.background;
+const Rgba8 kLetterboxColour = kHeatPalette.letterbox;
+const Rgba8 kOutlineColour = kHeatPalette.outline;
+const Rgba8 kLineColour = kHeatPalette.line;
+const Rgba8 kGridColour = kHeatPalette.grid;
+const Rgba8 kContactColour = kHeatPalette.contact;
+const Rgba8 kAttractorColour = kHeatPalette.attractor;
 
 struct Disk {
     double x, y, r;       ///< world units
@@ -104,8 +117,8 @@ TEST_P(Renderer, CentresHaveTheColourOfTheirSpeed) {
             EXPECT_PIXEL(image, p[0], p[1], map.at(std::hypot(d.vx, d.vy) / o.max_speed)) << name;
         }
         // Far from every disk: the background; faster than max_speed: the top colour.
-        EXPECT_PIXEL(image, 100, 10, kBackgroundColour);
-        EXPECT_PIXEL(image, 100, 90, kBackgroundColour);
+        EXPECT_PIXEL(image, 100, 10, map.palette().background);
+        EXPECT_PIXEL(image, 100, 90, map.palette().background);
         EXPECT_PIXEL(image, 140, 50, map.at(1.0));
     }
 }
@@ -427,6 +440,149 @@ TEST_P(Renderer, SubPixelDisksStayVisible) {
         const auto p = pixelOf(m, d.x, d.y);
         EXPECT_PIXEL(image, p[0], p[1], Colormap::byName("heat").at(0.5));
     }
+}
+
+// Issue 14, item 9: colours by group, id or force, each the map's colour at the disk's fraction.
+TEST_P(Renderer, ColoursByGroupIdAndForce) {
+    const std::vector<Disk> disks = {{20.0, 50.0, 6.0, 0.0, 0.0},  {50.0, 50.0, 6.0, 0.3, 0.4}, {80.0, 50.0, 6.0, 0.0, -0.9},
+                                     {110.0, 50.0, 6.0, 1.0, 0.0}, {140.0, 50.0, 6.0, 2.0, 2.0}};
+    Frame f = makeFrame({200.0, 100.0}, disks);
+    f.subject.group = {0, 0, 1, 2, 2};
+    const std::vector<double> force = {0.0, 12.5, 25.0, 50.0, 80.0};
+    const Colormap& heat = Colormap::byName("heat");
+    for (ColorBy by : {ColorBy::Group, ColorBy::Id, ColorBy::Force}) {
+        SCOPED_TRACE(toString(by));
+        RenderOptions o = options(200, 100, GetParam());
+        o.color_by = by;
+        o.max_force = 50.0;
+        auto renderer = FrameRenderer::create(o, f.subject);
+        Image image;
+        renderer->render(f.snapshot, image, force);
+        for (std::size_t i = 0; i < disks.size(); ++i) {
+            const double fraction = by == ColorBy::Group ? f.subject.group[i] / 2.0
+                                    : by == ColorBy::Id  ? static_cast<double>(i) / 4.0
+                                                         : force[i] / 50.0; // the last clamps to 1
+            const auto p = pixelOf(renderer->mapping(), disks[i].x, disks[i].y);
+            EXPECT_PIXEL(image, p[0], p[1], heat.at(fraction)) << "disk " << i;
+        }
+    }
+    RenderOptions o = options(200, 100, GetParam());
+    o.color_by = ColorBy::Force;
+    auto renderer = FrameRenderer::create(o, f.subject);
+    Image image;
+    EXPECT_THROW(renderer->render(f.snapshot, image), ConfigError); // no forces given
+    o.color_by = ColorBy::Group;
+    f.subject.group.pop_back();
+    EXPECT_THROW(FrameRenderer::create(o, f.subject), ConfigError); // a group missing
+}
+
+/// A world filled with disks (a square lattice whose disks touch), each at its own speed, so that
+/// nearly every pixel of the world belongs to some disk.
+Frame filledWorld(std::array<double, 2> world, double radius) {
+    std::vector<Disk> disks;
+    const int nx = static_cast<int>(world[0] / (2 * radius)), ny = static_cast<int>(world[1] / (2 * radius));
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i)
+            disks.push_back({radius * (2 * i + 1), radius * (2 * j + 1), radius * 1.05, 0.01 * ((i * 7 + j * 3) % 100), 0.0});
+    return makeFrame(world, disks, 4.3);
+}
+
+// Issue 14, item 8: at the default frame size (1280 × 720) the legend stays out of the world —
+// the default scene's 300 × 200, a world that fills the frame's width, and a tall one: not one
+// pixel of the world differs from the frame drawn without a legend.
+TEST(RendererLegend, NoDiskPixelIsHiddenAtDefaultSizes) {
+    const Scene def = loadScene(std::string(PARTICLES_SOURCE_DIR) + "/apps/scenes/default.toml");
+    const RenderSettings size = def.render;
+    for (const std::array<double, 2> world : {def.world_size, std::array<double, 2>{400.0, 200.0},
+                                              std::array<double, 2>{100.0, 200.0}}) {
+        SCOPED_TRACE(std::to_string(world[0]) + " x " + std::to_string(world[1]));
+        const Frame f = filledWorld(world, 1.5);
+        for (ColorBy by : {ColorBy::Speed, ColorBy::Id}) {
+            RenderOptions o = options(size.width, size.height, DiskMethod::Auto);
+            o.color_by = by;
+            o.max_speed = 20.0;
+            const Image bare = renderOnce(o, f);
+            o.legend = true;
+            FrameMapping m;
+            const Image with = renderOnce(o, f, &m);
+            int hidden = 0, outside = 0;
+            for (int y = 0; y < with.height; ++y)
+                for (int x = 0; x < with.width; ++x) {
+                    const bool changed = !(with.at(x, y) == bare.at(x, y));
+                    const bool world_pixel = x >= m.x0 && x < m.x1 && y >= m.y0 && y < m.y1;
+                    hidden += changed && world_pixel;
+                    outside += changed && !world_pixel;
+                }
+            EXPECT_EQ(hidden, 0) << toString(by) << ": legend pixels over the world";
+            EXPECT_GT(outside, 500) << toString(by) << ": the legend is drawn (in the letterbox)";
+        }
+    }
+}
+
+// Where no band has room (a 16:9 world in a 16:9 frame) the legend goes over the world on a
+// translucent panel: the disks under it are dimmed to 30 %, not covered.
+TEST(RendererLegend, OverTheWorldOnATranslucentPanel) {
+    const Frame f = filledWorld({160.0, 90.0}, 1.5);
+    RenderOptions o = options(640, 360, DiskMethod::Points);
+    const Image bare = renderOnce(o, f);
+    o.legend = true;
+    o.max_speed = 1.0;
+    const Image with = renderOnce(o, f);
+    const detail::LegendLayout layout = detail::layoutLegend(FrameMapping::fit({160.0, 90.0}, 640, 360),
+                                                             detail::legendContent(o, f.subject.radius.size(), 0));
+    ASSERT_TRUE(layout.scale.over_world);
+    // The panel's first row is padding: every pixel there is the disk (or background) dimmed.
+    int dimmed = 0;
+    for (const auto* b : {&layout.scale, &layout.time})
+        for (int x = b->x0; x < b->x1; ++x) {
+            const Rgba8 c = bare.at(x, b->y0), d = with.at(x, b->y0);
+            EXPECT_EQ(str(d), str(Rgba8{static_cast<std::uint8_t>(c.r * 3 / 10), static_cast<std::uint8_t>(c.g * 3 / 10),
+                                        static_cast<std::uint8_t>(c.b * 3 / 10), 255}))
+                << "at pixel (" << x << ", " << b->y0 << ")";
+            dimmed += !(c == kBackgroundColour);
+        }
+    EXPECT_GT(dimmed, 20) << "disks under the panel";
+}
+
+// Issue 14, item 9: the legend is titled by what the colours show.
+TEST(RendererLegend, TitledByColorBy) {
+    const Frame f = filledWorld({300.0, 200.0}, 1.5);
+    std::vector<std::string> titles;
+    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force}) {
+        SCOPED_TRACE(toString(by));
+        RenderOptions o = options(640, 360, DiskMethod::Points);
+        o.legend = true;
+        o.color_by = by;
+        Frame g = f;
+        g.subject.group.assign(g.subject.radius.size(), 0);
+        const std::vector<double> force(g.subject.radius.size(), 1.0);
+        auto renderer = FrameRenderer::create(o, g.subject);
+        Image with;
+        renderer->render(g.snapshot, with, force);
+        const detail::LegendContent content = detail::legendContent(o, g.subject.radius.size(), 1);
+        ASSERT_EQ(content.title, toString(by));
+        const detail::LegendLayout layout = detail::layoutLegend(renderer->mapping(), content);
+        // The title's pixels, drawn alone into a blank image at the place the legend puts it.
+        Image title;
+        title.resize(with.width, with.height);
+        const int fs = layout.scale.scale;
+        detail::drawText(title, layout.scale.x0 + 3 * fs, layout.scale.y0 + 3 * fs, content.title, fs,
+                         detail::kLegendTextColour);
+        int lit = 0, wrong = 0;
+        std::string pattern;
+        for (int y = 0; y < title.height; ++y)
+            for (int x = 0; x < title.width; ++x)
+                if (title.at(x, y) == detail::kLegendTextColour) {
+                    ++lit;
+                    wrong += !(with.at(x, y) == detail::kLegendTextColour);
+                    pattern += std::to_string(x) + "," + std::to_string(y) + ";";
+                }
+        EXPECT_GT(lit, 20);
+        EXPECT_EQ(wrong, 0);
+        titles.push_back(pattern);
+    }
+    std::sort(titles.begin(), titles.end());
+    EXPECT_EQ(std::unique(titles.begin(), titles.end()), titles.end()) << "two titles look the same";
 }
 
 TEST(RendererMethods, PointsAndBinnedDrawTheSameFrame) {

@@ -1,7 +1,8 @@
 // `particles render` end to end, run as a user runs it: the MP4 (checked with ffprobe: codec,
 // pixel format, size, frame count), the PNG sequence and the still, `--from` a trajectory written
 // by `particles run` (the same frames as rendering while simulating), the scene's walls in both,
-// and the broken requests — odd size (exit 2), no ffmpeg on PATH, ffmpeg dying mid-way, missing or
+// the automatic scale (the same simulated seconds both ways), --color-by (group and id both ways,
+// force while simulating only, with the load a resting disk carries), and the broken requests — odd size (exit 2), no ffmpeg on PATH, ffmpeg dying mid-way, missing or
 // non-H5MD trajectory, an output folder that cannot exist (exit 1) — none of which may leave a
 // file behind.
 //
@@ -220,11 +221,116 @@ TEST_F(RenderCli, FromATrajectoryGivesTheSameFramesAsSimulating) {
     const Result at = run("render --from traj.h5 --still at.png --at 15");
     EXPECT_EQ(at.status, 2) << at.all();
     EXPECT_CONTAINS(at.err, "no frame at that step");
+    // The steps it has, with their spacing, and the nearest ones (issue 14).
+    EXPECT_CONTAINS(at.err, "5 frames at steps 0, 10, …, 40 (every 10)");
+    EXPECT_CONTAINS(at.err, "the nearest are 10 and 20");
+}
+
+// Issue 14, item 6: the automatic scale was "0 to 20 m/s" simulating and "0 to 50 m/s" with
+// --from, each taking the first tenth of its own frames (every 200 steps against every 1000).
+// Both now take the frames in the first tenth of the video's simulated time.
+TEST_F(RenderCli, AutomaticScaleIsTheSameSimulatingAndFromATrajectory) {
+    const std::string scene = quote(std::string(PARTICLES_SOURCE_DIR) + "/apps/scenes/default.toml");
+    const std::string small = " --set particles.count=400 --set time.steps=4000 --threads 1";
+    const Result traj = run("run " + scene + small + " -o traj.h5 --every 200 -q");
+    ASSERT_EQ(traj.status, 0) << traj.all();
+    const Result live = run("render " + scene + small + " --set render.every=50 --still live.png --width 160 --height 90");
+    ASSERT_EQ(live.status, 0) << live.all();
+    const Result from = run("render --from traj.h5 --still from.png --width 160 --height 90");
+    ASSERT_EQ(from.status, 0) << from.all();
+    auto scaleLine = [](const std::string& out) {
+        const std::size_t at = out.find("colours: ");
+        return at == std::string::npos ? std::string() : out.substr(at, out.find(" (", at) - at);
+    };
+    EXPECT_EQ(scaleLine(live.out), "colours: heat, speed 0 to 2 m/s") << live.out;
+    EXPECT_EQ(scaleLine(from.out), scaleLine(live.out)) << from.out;
+    // Which frames set it: 9 every 50 steps, 3 every 200, over the same steps 0 … 400.
+    EXPECT_CONTAINS(live.out, "over 9 frames, steps 0 … 400");
+    EXPECT_CONTAINS(from.out, "over 3 frames, steps 0 … 400");
+    EXPECT_EQ(readBytes(path("live.png")), readBytes(path("from.png"))); // the same last frame, the same scale
+}
+
+// Issue 14, item 9: --color-by (render.color_by) and what each needs.
+TEST_F(RenderCli, ColorByGroupIdAndForce) {
+    const Result traj = run("run scene.toml -o traj.h5 --every 10 -q --threads 1");
+    ASSERT_EQ(traj.status, 0) << traj.all();
+    const Result id = run("render scene.toml --still id.png --at 0 --color-by id --threads 1");
+    ASSERT_EQ(id.status, 0) << id.all();
+    EXPECT_CONTAINS(id.out, "colours: heat, id 0 to 3");
+    // The disks' colours: ids 0 … 3 along the map. Disk 0 is at (10, 15): pixel (16, 24).
+    const Image image = readPng(path("id.png"));
+    const Colormap& heat = Colormap::byName("heat");
+    EXPECT_EQ(image.at(16, 24), heat.at(0.0));
+    EXPECT_EQ(image.at(48, 24), heat.at(2.0 / 3.0)); // disk 2 at (30, 15)
+    // group, live and --from (the stored scene's groups): the same picture.
+    ASSERT_EQ(run("render scene.toml --still g-live.png --at 40 --color-by group --threads 1").status, 0);
+    const Result group = run("render --from traj.h5 --still g-from.png --at 40 --set render.color_by=group");
+    ASSERT_EQ(group.status, 0) << group.all();
+    EXPECT_CONTAINS(group.out, "colours: heat, group 0 to 0");
+    EXPECT_EQ(readBytes(path("g-live.png")), readBytes(path("g-from.png")));
+    // force needs the engine's accelerations: simulating only.
+    const Result force = run("render scene.toml --still f.png --color-by force --threads 1");
+    ASSERT_EQ(force.status, 0) << force.all();
+    EXPECT_CONTAINS(force.out, "colours: heat, force 0 to ");
+    const Result refused = run("render --from traj.h5 --still f2.png --color-by force");
+    EXPECT_EQ(refused.status, 2) << refused.all();
+    EXPECT_CONTAINS(refused.err, "a trajectory stores positions and velocities only");
+    const Result bad = run("render scene.toml --still b.png --color-by spin");
+    EXPECT_EQ(bad.status, 2) << bad.all();
+    EXPECT_CONTAINS(bad.err, "--color-by spin: expected speed, group, id or force");
+    EXPECT_FALSE(fs::exists(path("f2.png")));
+    EXPECT_FALSE(fs::exists(path("b.png")));
+}
+
+// The force colours: a disk resting on the floor carries its weight m·g (here π · 9.81 N), one in
+// free fall nothing. With render.max_force = 2 m g the resting disk sits mid-scale.
+TEST_F(RenderCli, ForceColoursShowTheLoadADiskCarries) {
+    std::ofstream(m_dir / "rest.toml") << R"(
+[world]
+size = [40.0, 30.0]
+
+[time]
+dt = 1e-4
+steps = 3000
+
+[[particles]]
+spawn = "list"
+positions = [[10.0, 1.0], [30.0, 25.0]]
+radius = 1.0
+density = 1.0
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[walls]
+stiffness = 1e5
+damping = 300.0
+
+[render]
+width = 80
+height = 60
+)";
+    const Result r = run("render rest.toml --still f.png --color-by force --set render.max_force=61.6460 --threads 1");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_CONTAINS(r.out, "force 0 to 61.646 N (render.max_force)");
+    const Image image = readPng(path("f.png"));
+    const Colormap& heat = Colormap::byName("heat");
+    // Resting disk at (10, 1): pixel (20, 57); its colour is the map's at 0.5 ± 1 %.
+    const Rgba8 resting = image.at(20, 57);
+    int best = -1;
+    for (int k = 0; k < Colormap::kSamples; ++k)
+        if (heat.samples()[k] == resting) best = best < 0 || std::abs(k - 511) < std::abs(best - 511) ? k : best;
+    ASSERT_GE(best, 0) << "not a map colour";
+    EXPECT_NEAR(best / double(Colormap::kSamples - 1), 0.5, 0.01);
+    // Falling disk, at about (30, 24.6) after 0.3 s: pixel (60, 11).
+    EXPECT_EQ(image.at(60, 11), heat.at(0.0));
 }
 
 TEST_F(RenderCli, TheScenesWallsAreDrawnLiveAndFromATrajectory) {
     // 40 × 30 world in 64 × 48 pixels (scale 1.6), walls on all four sides, lines 1 px wide.
-    auto expectWalls = [](const Image& image, bool right, const std::string& what) {
+    const Rgba8 kLineColour = Colormap::byName("heat").palette().line;
+    const Rgba8 kBackgroundColour = Colormap::byName("heat").palette().background;
+    auto expectWalls = [&](const Image& image, bool right, const std::string& what) {
         const Rgba8 right_colour = right ? kLineColour : kBackgroundColour;
         EXPECT_EQ(image.at(0, 24), kLineColour) << what << ": left";
         EXPECT_EQ(image.at(63, 24), right_colour) << what << ": right";
@@ -250,9 +356,12 @@ TEST_F(RenderCli, TheScenesWallsAreDrawnLiveAndFromATrajectory) {
 
 TEST_F(RenderCli, CtrlCFinishesTheVideoWithTheFramesSoFar) {
     if (::access("/usr/bin/ffprobe", X_OK) != 0 || ::access("/usr/bin/timeout", X_OK) != 0) GTEST_SKIP() << "no ffprobe/timeout";
-    // 4,000 disks, 201 frames: far longer than the 3 s before SIGINT (sent to `particles` only).
+    // 4,000 disks, 201 frames: far longer than the 3 s before SIGINT, sent to `particles` only
+    // (--foreground: without it timeout signals its process group too, and when the two SIGINTs
+    // do not merge the second is the "I mean it" that ends particles at once, leaving ffmpeg's
+    // partial file: seen once in about 20 runs, exit 130 with nothing printed).
     const std::string scene = std::string(PARTICLES_SOURCE_DIR) + "/apps/scenes/default.toml";
-    const Result r = shell("timeout --preserve-status -s INT 3 " + quote(kBinary) + " render " + quote(scene) +
+    const Result r = shell("timeout --foreground --preserve-status -s INT 3 " + quote(kBinary) + " render " + quote(scene) +
                            " -o out.mp4 --every 200 --width 64 --height 48 --threads 1");
     EXPECT_EQ(r.status, 130) << r.all();
     const auto names = files();

@@ -1,11 +1,13 @@
 // The plain values of the renderer: colour maps, the world-to-frame mapping, the engine's grid
-// geometry, the automatic speed scale, the attractor's path, the walls as lines and the lines'
+// geometry, the automatic scale and its window, color_by and each disk's group, the frame palettes'
+// contrast, the legend's layout, the attractor's path, the walls as lines and the lines'
 // triangles, the disk layouts (binning, tile order, contact pairs) against brute force. No GL here.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -100,22 +102,112 @@ stiffness = 1e4
     EXPECT_NEAR(std::min(g.cell_x, g.cell_y), engine.cell_size, 1e-12);
 }
 
-TEST(SpeedScale, NinetyNinthPercentileRoundedUp) {
+TEST(AutoScale, NinetyNinthPercentileRoundedUp) {
     Snapshot s;
     for (int i = 0; i < 1000; ++i) s.velocity.insert(s.velocity.end(), {i < 995 ? 1.7 : 100.0, 0.0});
-    SpeedScale scale;
-    scale.add(s);
+    AutoScale scale;
+    scale.addSpeeds(s);
     EXPECT_DOUBLE_EQ(scale.value(), 2.0); // the five outliers do not set the scale
     Snapshot rest;
     rest.velocity.assign(20, 0.0);
-    SpeedScale still;
-    still.add(rest);
+    AutoScale still;
+    still.addSpeeds(rest);
     EXPECT_DOUBLE_EQ(still.value(), 1.0);
+    AutoScale forces; // any values: forces
+    forces.add({0.0, 0.0, 30.0});
+    EXPECT_DOUBLE_EQ(forces.value(), 50.0);
+    EXPECT_EQ(forces.frames(), 1);
     EXPECT_DOUBLE_EQ(niceCeil(0.3), 0.5);
     EXPECT_DOUBLE_EQ(niceCeil(2.2), 2.5);
     EXPECT_DOUBLE_EQ(niceCeil(5.0), 5.0);
     EXPECT_DOUBLE_EQ(niceCeil(7.0), 10.0);
     EXPECT_DOUBLE_EQ(niceCeil(130.0), 200.0);
+}
+
+// Issue 14, item 6: the window is a span of simulated time, not a count of frames, so frames
+// every 200 steps and every 1000 steps of the same run judge the same seconds.
+TEST(AutoScale, TheWindowIsTheFirstTenthOfTheSimulatedTime) {
+    const double dt = 0.000269092;
+    auto times = [&](std::int64_t every, std::int64_t steps) {
+        std::vector<double> t;
+        for (std::int64_t s = 0; s <= steps; s += every) t.push_back(static_cast<double>(s) * dt);
+        return t;
+    };
+    // 40,000 steps: the window ends at step 4000 either way.
+    EXPECT_EQ(scaleWindowFrames(times(200, 40000)), 21u);  // steps 0, 200, …, 4000
+    EXPECT_EQ(scaleWindowFrames(times(1000, 40000)), 5u);  // steps 0, 1000, …, 4000
+    // At least the first two frames (the first alone is often a scene at rest).
+    EXPECT_EQ(scaleWindowFrames(times(5000, 40000)), 2u);
+    EXPECT_EQ(scaleWindowFrames({0.0}), 1u);
+    EXPECT_EQ(scaleWindowFrames({}), 0u);
+    // A still's video that starts later: the tenth of its own span.
+    EXPECT_EQ(scaleWindowFrames({10.0, 11.0, 12.0, 20.0, 30.0}), 3u);
+    EXPECT_EQ(scaleWindowFrames({10.0, 11.0, 12.0, 13.0, 20.0}), 2u);
+}
+
+TEST(ColorBy, NamesAndGroups) {
+    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force})
+        EXPECT_EQ(colorByFromString(toString(by)), by);
+    EXPECT_THROW(colorByFromString("spin"), ConfigError);
+    Scene scene;
+    scene.groups.resize(3);
+    scene.groups[0].count = 2;
+    scene.groups[1].spawn = SpawnKind::List;
+    scene.groups[1].positions = {{1.0, 1.0}};
+    scene.groups[2].count = 3;
+    EXPECT_EQ(groupOfEachDisk(scene, 6), (std::vector<std::uint32_t>{0, 0, 1, 2, 2, 2}));
+    EXPECT_THROW(groupOfEachDisk(scene, 7), ConfigError); // not the scene of these frames
+    // A file group without a count holds what is left; two of them cannot be told apart.
+    scene.groups[2].spawn = SpawnKind::File;
+    scene.groups[2].count = 0;
+    EXPECT_EQ(groupOfEachDisk(scene, 5), (std::vector<std::uint32_t>{0, 0, 1, 2, 2}));
+    scene.groups[0].spawn = SpawnKind::File;
+    scene.groups[0].count = 0;
+    EXPECT_THROW(groupOfEachDisk(scene, 5), ConfigError);
+}
+
+/// WCAG 2 relative luminance of an sRGB colour and the contrast ratio of two colours, computed
+/// here from the definition (https://www.w3.org/TR/WCAG21/#dfn-contrast-ratio), not taken from
+/// the renderer.
+double luminance(Rgba8 c) {
+    auto linear = [](std::uint8_t v) {
+        const double s = v / 255.0;
+        return s <= 0.04045 ? s / 12.92 : std::pow((s + 0.055) / 1.055, 2.4);
+    };
+    return 0.2126 * linear(c.r) + 0.7152 * linear(c.g) + 0.0722 * linear(c.b);
+}
+double contrast(Rgba8 a, Rgba8 b) {
+    const double la = luminance(a), lb = luminance(b);
+    return (std::max(la, lb) + 0.05) / (std::min(la, lb) + 0.05);
+}
+
+// Issue 14, item 7: viridis' dark end vanished on the navy background and `outlines` drew rims of
+// (10, 10, 12) on it. Each map now has its own frame colours: the background stands out from the
+// map's darkest colour (WCAG contrast ≥ 3), and so does every line colour from the background.
+TEST(RenderPalette, EveryMapsDarkestColourAndEveryLineStandOutFromTheBackground) {
+    for (const std::string& name : Colormap::names()) {
+        SCOPED_TRACE(name);
+        const Colormap& map = Colormap::byName(name);
+        const FramePalette& p = map.palette();
+        const auto& samples = map.samples();
+        const Rgba8 darkest = *std::min_element(samples.begin(), samples.end(),
+                                                [](Rgba8 a, Rgba8 b) { return luminance(a) < luminance(b); });
+        const Rgba8 brightest = *std::max_element(samples.begin(), samples.end(),
+                                                  [](Rgba8 a, Rgba8 b) { return luminance(a) < luminance(b); });
+        std::printf("%s: darkest (%d, %d, %d) %.2f, brightest (%d, %d, %d) %.2f against the background (%d, %d, %d)\n",
+                    name.c_str(), darkest.r, darkest.g, darkest.b, contrast(darkest, p.background), brightest.r, brightest.g,
+                    brightest.b, contrast(brightest, p.background), p.background.r, p.background.g, p.background.b);
+        EXPECT_GE(contrast(darkest, p.background), 3.0);
+        EXPECT_GE(contrast(brightest, p.background), 2.5); // the other end stays visible too
+        const std::pair<const char*, Rgba8> lines[] = {{"outline", p.outline},     {"walls", p.line},
+                                                       {"grid", p.grid},           {"contacts", p.contact},
+                                                       {"attractor", p.attractor}, {"letterbox", p.letterbox}};
+        for (const auto& [what, colour] : lines) {
+            std::printf("  %-9s (%d, %d, %d): %.2f\n", what, colour.r, colour.g, colour.b, contrast(colour, p.background));
+            EXPECT_GE(contrast(colour, p.background), 3.0) << what;
+        }
+        EXPECT_NE(p.background, p.letterbox); // the world's edge shows
+    }
 }
 
 TEST(Attractor, PositionIsHeldOutsideItsPath) {
@@ -170,6 +262,80 @@ TEST(Lines, TrianglesStayInTheWorld) {
         EXPECT_GE(v.y, 50.0f - 3.0f);
         EXPECT_LE(v.y, 150.0f + 3.0f);
     }
+}
+
+bool inside(const detail::LegendBox& b, int x0, int y0, int x1, int y1) {
+    return b.x0 >= x0 && b.y0 >= y0 && b.x1 <= x1 && b.y1 <= y1;
+}
+bool meetsWorld(const detail::LegendBox& b, const FrameMapping& m) {
+    return b.x0 < m.x1 && m.x0 < b.x1 && b.y0 < m.y1 && m.y0 < b.y1;
+}
+
+// Issue 14, item 8: the colour bar covered the top right of the world when the world filled the
+// frame's width. Where a letterbox band has room, both parts of the legend stay in it.
+TEST(Legend, PlacedOutsideTheWorldWhenABandHasRoom) {
+    const RenderSettings defaults; // 1280 × 720
+    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force}) {
+        SCOPED_TRACE(toString(by));
+        RenderOptions o;
+        o.color_by = by;
+        o.max_speed = 20.0;
+        o.max_force = 2500.0;
+        const detail::LegendContent c = detail::legendContent(o, 4000, 3);
+        EXPECT_EQ(c.title, toString(by));
+        // The default scene (300 × 200): bands of 100 px left and right.
+        const FrameMapping side = FrameMapping::fit({300.0, 200.0}, defaults.width, defaults.height);
+        const detail::LegendLayout a = detail::layoutLegend(side, c);
+        for (const auto* b : {&a.scale, &a.time}) {
+            EXPECT_FALSE(b->empty());
+            EXPECT_FALSE(b->over_world);
+            EXPECT_FALSE(meetsWorld(*b, side)) << b->x0 << " " << b->y0 << " " << b->x1 << " " << b->y1;
+            EXPECT_TRUE(inside(*b, 0, 0, side.width, side.height));
+        }
+        EXPECT_FALSE(a.scale.row);
+        // A world that fills the width (400 × 200 in 1280 × 720: bands of 40 px above and below):
+        // the scale as one row in a band.
+        const FrameMapping wide = FrameMapping::fit({400.0, 200.0}, defaults.width, defaults.height);
+        const detail::LegendLayout b = detail::layoutLegend(wide, c);
+        EXPECT_TRUE(b.scale.row);
+        for (const auto* box : {&b.scale, &b.time}) {
+            EXPECT_FALSE(box->over_world);
+            EXPECT_FALSE(meetsWorld(*box, wide));
+        }
+        EXPECT_FALSE(b.scale.x0 < b.time.x1 && b.time.x0 < b.scale.x1 && b.scale.y0 < b.time.y1 && b.time.y0 < b.scale.y1)
+            << "the two parts meet";
+        // No band (a 16:9 world): over the world, on a translucent panel, in the top corners.
+        const FrameMapping full = FrameMapping::fit({160.0, 90.0}, defaults.width, defaults.height);
+        const detail::LegendLayout f = detail::layoutLegend(full, c);
+        EXPECT_TRUE(f.scale.over_world);
+        EXPECT_TRUE(f.time.over_world);
+        EXPECT_GT(f.scale.x0, full.width / 2);
+        EXPECT_LT(f.time.x1, full.width / 2);
+    }
+    // Small frames get no legend.
+    const detail::LegendLayout none = detail::layoutLegend(FrameMapping::fit({10.0, 10.0}, 100, 90), {});
+    EXPECT_TRUE(none.scale.empty());
+    EXPECT_TRUE(none.time.empty());
+}
+
+TEST(Legend, ContentFollowsColorBy) {
+    RenderOptions o;
+    o.max_speed = 20.0;
+    o.max_force = 500.0;
+    auto content = [&](ColorBy by, std::size_t disks, int groups) {
+        o.color_by = by;
+        return detail::legendContent(o, disks, groups);
+    };
+    EXPECT_EQ(content(ColorBy::Speed, 10, 1).unit, "m/s");
+    EXPECT_EQ(content(ColorBy::Speed, 10, 1).top, 20.0);
+    EXPECT_EQ(content(ColorBy::Force, 10, 1).unit, "N");
+    EXPECT_EQ(content(ColorBy::Force, 10, 1).top, 500.0);
+    EXPECT_EQ(content(ColorBy::Id, 4000, 1).top, 3999.0);
+    EXPECT_TRUE(content(ColorBy::Id, 4000, 1).whole);
+    EXPECT_EQ(content(ColorBy::Group, 10, 3).categories, 3);
+    EXPECT_EQ(content(ColorBy::Group, 100, 40).categories, 0); // many groups: a bar 0 … 39
+    EXPECT_EQ(content(ColorBy::Group, 100, 40).top, 39.0);
+    EXPECT_EQ(detail::formatTick(3999.0, true), "3999");
 }
 
 TEST(Legend, TickLabels) {

@@ -329,6 +329,31 @@ TEST(ScaleCostModel, FromProfile) {
     EXPECT_NEAR(costModel(m, TaskCosts::Mean).sites[1].runs_per_step, 1.0 / 16.0, 1e-12);
 }
 
+// Issue 14: `scale --predict` showed 127 % efficiency at 1 thread. The model leaves out the part
+// of a run's wall time beyond its tasks and the empty-run cost (here the even contact runs: wall
+// 0.25 s, tasks 0.20 s), so its 1-thread time is below the measured one; the efficiency was the
+// measured T1 over the predicted T1. It is now the model against itself: 100 % at 1 thread.
+TEST(ScalePredict, EfficiencyAtOneThreadIsOneHundredPercent) {
+    Measurement m = syntheticMeasurement();
+    m.threads = 1;
+    for (TaskCosts costs : {TaskCosts::Mean, TaskCosts::Shortest}) {
+        const CostModel model = costModel(m, costs);
+        const std::map<int, BarrierTable> barriers = {{1, {{1, 0.0}, {2, 0.0}, {3, 0.0}}}};
+        const Prediction p1 = predict(model, 1, barriers, 2, false);
+        // tasks 0.01 + 0.018 + 0.02 + 0.02, serial 0.002 + 0.005, other 0.01: 0.085 of the 0.09 measured
+        EXPECT_NEAR(p1.seconds, 0.085, 1e-12);
+        EXPECT_NEAR(model.measured, 0.09, 1e-12);
+        EXPECT_NEAR(p1.efficiency, 1.0, 1e-12);
+        EXPECT_NEAR(p1.speedup, 1.0, 1e-12);
+        const Prediction p2 = predict(model, 2, barriers, 2, false);
+        EXPECT_NEAR(p2.speedup, p1.seconds / p2.seconds, 1e-12);
+        EXPECT_NEAR(p2.efficiency, p1.seconds / (2 * p2.seconds), 1e-12);
+        EXPECT_LE(p2.efficiency, 1.0);
+        const Prediction weak1 = predict(model, 1, barriers, 2, true);
+        EXPECT_NEAR(weak1.efficiency, 1.0, 1e-12);
+    }
+}
+
 TEST(ScaleCostModel, ShortestRunShapeKeepsTheMeasuredTotal) {
     Measurement m = syntheticMeasurement();
     m.threads = 1;

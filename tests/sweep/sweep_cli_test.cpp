@@ -17,11 +17,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -256,11 +259,12 @@ TEST_F(SweepCli, SmallSweepMakesOneFolderAndOneRowPerRun) {
     const Table t = readCsv(m_dir / "out" / "summary.csv");
     ASSERT_EQ(t.rows.size(), 6u);
     const std::vector<std::string> first = {"index", "run", "contacts.stiffness", "contacts.damping", "seed",
-                                            "status", "message", "particles", "steps"};
+                                            "status", "message", "warnings", "particles", "steps"};
     ASSERT_GE(t.header.size(), first.size());
-    EXPECT_EQ(std::vector<std::string>(t.header.begin(), t.header.begin() + 9), first);
-    for (const char* metric : {"kinetic_energy", "total_energy", "energy_drift", "max_overlap", "contact_count",
-                               "top_height", "wall_s", "particle_steps_per_s"})
+    EXPECT_EQ(std::vector<std::string>(t.header.begin(), t.header.begin() + 10), first);
+    for (const char* metric : {"dt", "sim_time", "kinetic_energy", "total_energy", "energy_drift", "max_overlap",
+                               "contact_count", "height_p99", "max_height", "surface_0", "surface_7", "wall_s",
+                               "particle_steps_per_s"})
         EXPECT_GE(t.column(metric), 0) << metric;
     const char* stiffness[] = {"1e4", "1e4", "1e4", "2e4", "2e4", "2e4"};
     const char* damping[] = {"1", "3", "5", "1", "3", "5"};
@@ -311,7 +315,7 @@ TEST_F(SweepCli, RepeatedSweepGivesIdenticalPhysicsForAnyJobsAndThreads) {
     EXPECT_EQ(ta.at(0, "seed"), "1");
     EXPECT_EQ(ta.at(1, "seed"), "2");
     EXPECT_EQ(ta.at(2, "seed"), "1");
-    EXPECT_NE(ta.at(0, "top_height"), ta.at(1, "top_height"));
+    EXPECT_NE(ta.at(0, "max_height"), ta.at(1, "max_height"));
     const Result c = run("sweep " + quote(scene()) + vary + " --seed 5 -o c -q");
     ASSERT_EQ(c.status, 0) << c.all();
     EXPECT_EQ(readCsv(m_dir / "c" / "summary.csv").at(1, "seed"), "6");
@@ -516,6 +520,382 @@ TEST_F(SweepCli, PlotSweepDrawsAPng) {
     EXPECT_EQ(readText(path("plot.png")).substr(0, 8), "\x89PNG\r\n\x1a\n");
     const int bad = std::system((plot + " " + quote(path("out")) + " --x nope --y kinetic_energy 2> /dev/null").c_str());
     EXPECT_TRUE(WIFEXITED(bad) && WEXITSTATUS(bad) == 2);
+}
+
+
+// --- issue 14: a fixed simulated time, robust heights, warnings, interrupted sweeps, log axes ----
+
+/// kScene's [time] written with a duration: `steps` lines replaced.
+std::string withTime(const std::string& time_lines) {
+    std::string scene = kScene;
+    const std::string old = "steps = 300\n";
+    scene.replace(scene.find(old), old.size(), time_lines);
+    return scene;
+}
+
+TEST(SceneDuration, StepsAndDurationInOneFileIsAnErrorNamingFileLineAndKey) {
+    try {
+        (void)parseScene(withTime("steps = 300\nduration = 0.5\n"), "scene.toml");
+        FAIL() << "both accepted";
+    } catch (const ConfigError& e) {
+        EXPECT_STREQ(e.what(), "scene.toml:7: time.duration: give time.steps or time.duration, not both (time.steps "
+                               "is at line 6): the run length is a step count or a simulated time");
+    }
+    // Two overrides of the two keys are the same mistake.
+    try {
+        (void)parseScene(kScene, "scene.toml", {"time.duration=1", "time.steps=5"});
+        FAIL() << "both accepted";
+    } catch (const ConfigError& e) {
+        EXPECT_TRUE(contains(e.what(), "--set time.duration=1: time.duration: give time.steps or time.duration, not both"))
+            << e.what();
+    }
+    try {
+        (void)parseScene(withTime("duration = -1\n"), "scene.toml");
+        FAIL() << "a negative duration accepted";
+    } catch (const ConfigError& e) {
+        EXPECT_STREQ(e.what(), "scene.toml:6: time.duration: must be >= 0, got -1");
+    }
+}
+
+TEST(SceneDuration, AnOverrideOfOneReplacesTheFilesOther) {
+    const Scene by_duration = parseScene(kScene, "scene.toml", {"time.duration=0.5"});
+    ASSERT_TRUE(by_duration.time.duration.has_value());
+    EXPECT_EQ(*by_duration.time.duration, 0.5);
+    const Scene by_steps = parseScene(withTime("duration = 0.5\n"), "scene.toml", {"time.steps=7"});
+    EXPECT_FALSE(by_steps.time.duration.has_value());
+    EXPECT_EQ(by_steps.time.stepsFor(1e-3), 7);
+}
+
+TEST(SceneDuration, ResolvedSceneKeepsTheDurationAndReadsBackTheSame) {
+    const Scene scene = parseScene(withTime("duration = 0.25\n"), "scene.toml");
+    const std::string text = sceneToToml(scene);
+    EXPECT_TRUE(contains(text, "duration = 0.25\n")) << text;
+    EXPECT_FALSE(contains(text, "steps =")) << "only one of the two may be in a file:\n" << text;
+    EXPECT_EQ(sceneToToml(parseScene(text, "scene.toml")), text);
+    // Without a duration, the resolved scene is as before: steps, no duration.
+    const std::string plain = sceneToToml(parseScene(kScene, "scene.toml"));
+    EXPECT_TRUE(contains(plain, "steps = 300\n")) << plain;
+    EXPECT_FALSE(contains(plain, "duration")) << plain;
+}
+
+TEST(SceneDuration, StepsForIsTheWholeNumberOfStepsThatCoverTheDuration) {
+    TimeSettings time;
+    time.steps = 42;
+    EXPECT_EQ(time.stepsFor(0.1), 42) << "no duration: the step count";
+    time.duration = 0.25;
+    EXPECT_EQ(time.stepsFor(0.1), 3) << "2.5 steps: 3, so the run covers the duration";
+    time.duration = 0.30000000000000004; // 3 * 0.1 in doubles: 0.30000000000000004 / 0.1 = 3.0000000000000004
+    ASSERT_GT(*time.duration / 0.1, 3.0);
+    EXPECT_EQ(time.stepsFor(0.1), 3) << "a multiple of dt up to round-off is not one step longer";
+    time.duration = 0.0;
+    EXPECT_EQ(time.stepsFor(0.1), 0);
+    time.duration = 1e300;
+    EXPECT_THROW((void)time.stepsFor(1e-6), ConfigError);
+}
+
+TEST_F(SweepCli, RunWithADurationStopsAtTheFirstStepAtOrPastIt) {
+    std::ofstream(path("timed.toml")) << withTime("duration = 0.1\n");
+    const Result r = run("run timed.toml -q -o timed.h5");
+    ASSERT_EQ(r.status, 0) << r.all();
+    const Scene scene = loadScene(path("timed.toml"));
+    const ResumeData stored = readResumeData(path("timed.h5"));
+    const double dt = stored.parameters.dt;
+    const std::int64_t want = static_cast<std::int64_t>(std::ceil(0.1 / dt - 1e-9));
+    EXPECT_EQ(stored.checkpoint.step, want);
+    EXPECT_EQ(scene.time.stepsFor(dt), want);
+    EXPECT_GE(want * dt, 0.1 - 1e-12);
+    EXPECT_LT((want - 1) * dt, 0.1);
+    // --steps wins over the duration.
+    const Result fixed = run("run timed.toml --steps 7 -o fixed.h5");
+    ASSERT_EQ(fixed.status, 0) << fixed.all();
+    EXPECT_CONTAINS(fixed.out, "7 steps to step 7");
+}
+
+TEST_F(SweepCli, SweepWithADurationEndsEveryRunAtTheSameTimeAndAFixedStepCountWarnsOnce) {
+    // The scene says steps = 300; --set time.duration replaces it in every run.
+    const std::string vary = " --vary contacts.stiffness=1e4,4e4,1.6e5";
+    const Result timed = run("sweep " + quote(scene()) + vary + " --set time.duration=0.05 -o timed");
+    ASSERT_EQ(timed.status, 0) << timed.all();
+    EXPECT_FALSE(contains(timed.err, "different simulated times")) << timed.err;
+    const Table t = readCsv(m_dir / "timed" / "summary.csv");
+    ASSERT_EQ(t.rows.size(), 3u);
+    std::set<std::string> steps;
+    for (std::size_t i = 0; i < 3; ++i) {
+        const double dt = std::stod(t.at(i, "dt")), sim_time = std::stod(t.at(i, "sim_time"));
+        EXPECT_GE(sim_time, 0.05 - 1e-12) << i;
+        EXPECT_LT(sim_time, 0.05 + dt) << i;
+        EXPECT_EQ(t.at(i, "steps"), std::to_string(static_cast<std::int64_t>(std::ceil(0.05 / dt - 1e-9)))) << i;
+        steps.insert(t.at(i, "steps"));
+        const Scene s = loadScene((m_dir / "timed" / "runs" / t.at(i, "run") / "scene.toml").string());
+        EXPECT_EQ(s.time.duration.value_or(-1.0), 0.05) << "the run's scene holds the duration";
+    }
+    EXPECT_EQ(steps.size(), 3u) << "each stiffness has its own dt, hence its own step count";
+
+    // The same sweep with a fixed step count: the runs end at different times; said once.
+    const Result fixed = run("sweep " + quote(scene()) + vary + " --steps 300 -o fixed --jobs 1");
+    ASSERT_EQ(fixed.status, 0) << fixed.all();
+    const std::string warning = "particles sweep: warning: the runs end at different simulated times";
+    EXPECT_CONTAINS(fixed.err, warning);
+    EXPECT_EQ(fixed.err.find(warning), fixed.err.rfind(warning)) << "once:\n" << fixed.err;
+    EXPECT_CONTAINS(fixed.err, "time.duration");
+    const Table f = readCsv(m_dir / "fixed" / "summary.csv");
+    EXPECT_NE(f.at(0, "sim_time"), f.at(2, "sim_time"));
+    // --merge says it too.
+    const Result merged = run("sweep " + quote(scene()) + vary + " --steps 300 -o fixed --merge");
+    ASSERT_EQ(merged.status, 0) << merged.all();
+    EXPECT_CONTAINS(merged.err, warning);
+    // A sweep of the length itself ends at different times on purpose: no warning.
+    const Result lengths = run("sweep " + quote(scene()) + " --vary time.duration=0.02,0.05 -o lengths");
+    ASSERT_EQ(lengths.status, 0) << lengths.all();
+    EXPECT_FALSE(contains(lengths.err, "different simulated times")) << lengths.err;
+    const Table l = readCsv(m_dir / "lengths" / "summary.csv");
+    EXPECT_LT(std::stod(l.at(0, "sim_time")), 0.03);
+    EXPECT_GE(std::stod(l.at(1, "sim_time")), 0.05 - 1e-12);
+}
+
+/// A pile (a lattice of 320 disks on the floor) and one disk high above it.
+const char* kPileAndFlyer = R"([world]
+size = [40.0, 30.0]
+
+[time]
+dt = "auto"
+steps = 50
+precision = "float64"
+
+[[particles]]
+count = 320
+radius = 0.5
+spawn = "lattice"
+region = [0.0, 0.0, 40.0, 10.0]
+
+[[particles]]
+spawn = "list"
+positions = [[22.0, 25.0]]
+radius = 0.5
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[contacts]
+stiffness = 1e4
+damping = 2.0
+
+[walls]
+stiffness = 1e4
+damping = 2.0
+)";
+
+TEST_F(SweepCli, HeightsAreRobustToOneFlyingDiskAndTheSurfaceIsProfiled) {
+    std::ofstream(path("pile.toml")) << kPileAndFlyer;
+    const Result r = run("sweep pile.toml --vary contacts.damping=2 -o out -q");
+    ASSERT_EQ(r.status, 0) << r.all();
+    const Table t = readCsv(m_dir / "out" / "summary.csv");
+    ASSERT_EQ(t.rows.size(), 1u);
+    EXPECT_EQ(t.column("top_height"), -1) << "renamed max_height";
+    // The flyer sets the maximum; the 99th percentile is the pile's top (9 rows of pitch 1.1).
+    const double max_height = std::stod(t.at(0, "max_height")), p99 = std::stod(t.at(0, "height_p99"));
+    EXPECT_GT(max_height, 25.0);
+    EXPECT_LT(p99, 10.5);
+    EXPECT_GT(p99, 9.0);
+    // Eight bins of 5 m: every one holds pile, the flyer's (x = 22: bin 4) also the flyer; with
+    // about 40 disks a bin the 99th percentile is the bin's highest, so it shows there.
+    for (int b = 0; b < 8; ++b) {
+        const std::string column = "surface_" + std::to_string(b);
+        ASSERT_NE(t.at(0, column), "") << column;
+        const double h = std::stod(t.at(0, column));
+        if (b == 4) EXPECT_GT(h, 25.0) << column;
+        else EXPECT_LT(h, 10.5) << column;
+        EXPECT_GT(h, 8.0) << column; // the lattice's last row ends short of the right wall
+    }
+    EXPECT_EQ(t.column("surface_8"), -1);
+}
+
+TEST_F(SweepCli, WarningsAreCountedTheFirstIsTheMessageAndAllAreInTheLog) {
+    // At 30 m/s the disks hit the floor far beyond the 10 % overlap warning (design speed ~0.6 m/s).
+    const Result r = run("sweep " + quote(scene()) + " --vary 'particles.velocity=[0,0],[0,-30]' --steps 1000 -o out");
+    ASSERT_EQ(r.status, 0) << r.all();
+    const Table t = readCsv(m_dir / "out" / "summary.csv");
+    ASSERT_EQ(t.rows.size(), 2u);
+    EXPECT_EQ(t.at(0, "status"), "ok");
+    EXPECT_EQ(t.at(0, "warnings"), "0");
+    EXPECT_EQ(t.at(0, "message"), "");
+    EXPECT_EQ(t.at(1, "status"), "ok");
+    ASSERT_NE(t.at(1, "warnings"), "");
+    const int warnings = std::stoi(t.at(1, "warnings"));
+    EXPECT_GE(warnings, 1);
+    EXPECT_CONTAINS(t.at(1, "message"), "overlap by");
+    const fs::path folder = m_dir / "out" / "runs" / t.at(1, "run");
+    EXPECT_CONTAINS(readText(folder / "metrics.json"), "\"warnings\": " + std::to_string(warnings) + ",");
+    // Every warning is in the run's log, the first one being the message.
+    std::istringstream log(readText(folder / "log.txt"));
+    int in_log = 0;
+    std::string first;
+    for (std::string line; std::getline(log, line);)
+        if (line.rfind("particles: warning: ", 0) == 0 && in_log++ == 0) first = line.substr(20);
+    EXPECT_EQ(in_log, warnings);
+    EXPECT_EQ(first, t.at(1, "message"));
+    EXPECT_CONTAINS(r.out, std::to_string(warnings) + " warning");
+}
+
+/// The per-run lines of a sweep's stdout: run name → status.
+std::map<std::string, std::string> reportedRuns(const std::string& out) {
+    std::map<std::string, std::string> runs;
+    std::istringstream in(out);
+    for (std::string line; std::getline(in, line);) {
+        if (line.empty() || line[0] != '[') continue;
+        std::istringstream words(line);
+        std::string counter, name, status;
+        words >> counter >> name >> status;
+        runs[name] = status;
+    }
+    return runs;
+}
+
+/// 6,000 disks settling: a block of 256 steps takes about 0.1 s, so a run takes that long to stop.
+const char* kHeavyScene = R"([world]
+size = [200.0, 100.0]
+
+[time]
+dt = "auto"
+steps = 2000
+
+[[particles]]
+count = 6000
+radius = 0.5
+spawn = "hex"
+region = [0.0, 0.0, 200.0, 60.0]
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[contacts]
+stiffness = 1e4
+damping = 2.0
+
+[walls]
+stiffness = 1e4
+damping = 2.0
+)";
+
+TEST_F(SweepCli, InterruptedSweepsSummaryHoldsEveryRunReportedDoneAndSaysItStopped) {
+    // SIGINT at several moments, once or twice (as `timeout -s INT` sends it: to the process, then
+    // to its group; or a second Ctrl-C while the runs stop): the sweep must end by itself (exit
+    // 130, never killed by the signal), say it was stopped, and list in summary.csv exactly the
+    // runs its stdout reported done.
+    std::ofstream(path("heavy.toml")) << kHeavyScene;
+    const std::vector<std::string> args = {"sweep", path("heavy.toml"), "--vary", "contacts.damping=1,2,3,4,5,6",
+                                           "--jobs", "2", "--threads-per-run", "1"};
+    const struct {
+        int after_ms;   ///< after the header line
+        int signals;
+        int gap_ms;     ///< between the two
+    } moments[] = {{0, 2, 0},     {0, 2, 20},   {0, 1, 0},    {300, 2, 20}, {900, 2, 20},
+                   {1000, 1, 0},  {1100, 2, 20}, {1600, 2, 0}, {2600, 1, 0}};
+    int index = 0;
+    for (const auto& moment : moments) {
+        const std::string out = "cut" + std::to_string(index++);
+        std::vector<std::string> argv = args;
+        argv.insert(argv.end(), {"-o", path(out)});
+        const pid_t sweep = start(argv);
+        ASSERT_GT(sweep, 0);
+        // After the header: the sweep has checked everything and is about to start runs.
+        for (int i = 0; i < 4000 && !contains(readText(path(".bg-stdout")), "to do"); ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        std::this_thread::sleep_for(std::chrono::milliseconds(moment.after_ms));
+        for (int k = 0; k < moment.signals; ++k) {
+            if (k > 0) std::this_thread::sleep_for(std::chrono::milliseconds(moment.gap_ms));
+            ::kill(sweep, SIGINT);
+        }
+        int status = 0;
+        ASSERT_EQ(::waitpid(sweep, &status, 0), sweep);
+        const std::string err = readText(path(".bg-stderr")), stdout_text = readText(path(".bg-stdout"));
+        const std::string what = "SIGINT x" + std::to_string(moment.signals) + " " + std::to_string(moment.after_ms) +
+                                 " ms after the header\nstdout:\n" + stdout_text + "stderr:\n" + err;
+        ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status) << "; " << what;
+        const Table t = readCsv(m_dir / out / "summary.csv");
+        ASSERT_EQ(t.rows.size(), 6u) << what;
+        std::map<std::string, std::string> in_summary;
+        for (std::size_t i = 0; i < t.rows.size(); ++i)
+            if (t.at(i, "status") != "pending") in_summary[t.at(i, "run")] = t.at(i, "status");
+        EXPECT_EQ(in_summary, reportedRuns(stdout_text)) << what;
+        if (WEXITSTATUS(status) == 130) {
+            EXPECT_CONTAINS(err, "particles sweep: stopped by signal 2;");
+            EXPECT_CONTAINS(err, std::to_string(6 - in_summary.size()) + " runs unfinished");
+            for (const auto& [run, status_text] : in_summary) EXPECT_EQ(status_text, "ok") << run << "; " << what;
+        } else {
+            EXPECT_EQ(WEXITSTATUS(status), 0) << what;
+            EXPECT_EQ(in_summary.size(), 6u) << "exit 0 only when every run is done; " << what;
+        }
+    }
+}
+
+/// Runs scripts/plot-sweep with matplotlib's savefig watched; returns "<xscale>\n<title>".
+std::string plotAxes(const std::string& args, const std::string& folder) {
+    const std::string check = folder + "/check_axes.py";
+    std::ofstream(check) << R"(import runpy, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.figure
+seen = []
+save = matplotlib.figure.Figure.savefig
+def watched(self, *args, **kwargs):
+    seen.append((self.axes[0].get_xscale(), self.axes[0].get_title()))
+    return save(self, *args, **kwargs)
+matplotlib.figure.Figure.savefig = watched
+script = sys.argv[1]
+sys.argv = [script] + sys.argv[2:]
+try:
+    runpy.run_path(script, run_name="__main__")
+except SystemExit as e:
+    if e.code:
+        raise
+with open(sys.stdout.fileno(), "w", closefd=False) as out:
+    out.write(seen[0][0] + "\n" + seen[0][1] + "\n" if seen else "no figure\n")
+)";
+    const std::string command = "/usr/bin/python3 " + quote(check) + " " + quote(kSourceDir + "/scripts/plot-sweep") +
+                                " " + args + " 2>&1";
+    std::string text;
+    if (FILE* pipe = ::popen(command.c_str(), "r")) {
+        char buffer[4096];
+        while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) text.append(buffer, n);
+        ::pclose(pipe);
+    }
+    // Drop the line with the PNG's path that plot-sweep prints first.
+    const std::size_t png = text.find(".png\n");
+    return png == std::string::npos ? text : text.substr(png + 5);
+}
+
+TEST_F(SweepCli, PlotSweepUsesALogAxisForLogSpacedValuesAndNotesUnequalSimTimes) {
+    if (::access("/usr/bin/python3", X_OK) != 0 || std::system("/usr/bin/python3 -c 'import matplotlib' 2>/dev/null") != 0)
+        GTEST_SKIP() << "no /usr/bin/python3 with matplotlib (python3-matplotlib)";
+    const auto csv = [&](const std::string& name, const std::vector<std::string>& x, const std::vector<std::string>& t) {
+        std::ofstream f(path(name));
+        f << "index,run,k,seed,status,message,dt,sim_time,kinetic_energy\n";
+        for (std::size_t i = 0; i < x.size(); ++i)
+            f << i << ",r" << i << "," << x[i] << ",1,ok,,0.001," << t[i] << "," << i + 1 << "\n";
+        return path(name);
+    };
+    const std::vector<std::string> same = {"2", "2.0005", "2", "2"};
+    // Ratios of 2 over less than a decade: log-spaced, yet under the old "two decades" rule.
+    std::string axes = plotAxes(quote(csv("geometric.csv", {"1", "2", "4", "8"}, same)) + " --x k --y kinetic_energy -o " +
+                                           quote(path("a.png")), m_dir.string());
+    EXPECT_EQ(axes.substr(0, 4), "log\n") << axes;
+    EXPECT_FALSE(contains(axes, "different times")) << "within one dt: " << axes;
+    axes = plotAxes(quote(csv("linear.csv", {"1", "2", "3", "4"}, same)) + " --x k --y kinetic_energy -o " +
+                               quote(path("b.png")), m_dir.string());
+    EXPECT_EQ(axes.substr(0, 7), "linear\n") << axes;
+    axes = plotAxes(quote(csv("linear.csv", {"1", "2", "4", "8"}, same)) + " --x k --y kinetic_energy --linx -o " +
+                               quote(path("c.png")), m_dir.string());
+    EXPECT_EQ(axes.substr(0, 7), "linear\n") << "--linx wins: " << axes;
+    // Runs that end at different times: the title says so, with the range.
+    axes = plotAxes(quote(csv("times.csv", {"1", "2", "3"}, {"7.31", "4.99", "5.38"})) +
+                               " --x k --y kinetic_energy -o " + quote(path("d.png")), m_dir.string());
+    EXPECT_CONTAINS(axes, "runs end at different times: sim_time 4.99 to 7.31 s");
+
+    // A sweep's log: range of two values (no ratio to see): sweep.json says it.
+    ASSERT_EQ(run("sweep " + quote(scene()) + " --vary contacts.stiffness=log:1e4:3e4:2 --steps 50 -o out -q").status, 0);
+    axes = plotAxes(quote(path("out")) + " --x contacts.stiffness --y kinetic_energy", m_dir.string());
+    EXPECT_EQ(axes.substr(0, 4), "log\n") << axes;
 }
 
 } // namespace

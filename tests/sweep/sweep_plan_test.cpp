@@ -217,6 +217,16 @@ TEST_F(SweepRecordTest, TornOrForeignFilesAreNotResults) {
     EXPECT_TRUE(readRecord(path).has_value());
 }
 
+TEST_F(SweepRecordTest, ARecordWrittenBeforeTheRenameReadsTopHeightAsMaxHeight) {
+    const auto path = (m_dir / "metrics.json").string();
+    std::ofstream(path) << "{\"status\": \"ok\", \"top_height\": 98.8, \"particles\": 4000}";
+    const auto back = readRecord(path);
+    ASSERT_TRUE(back.has_value());
+    EXPECT_EQ(back->metrics.at("max_height"), "98.8");
+    EXPECT_EQ(back->metrics.count("top_height"), 0u) << "no such column any more";
+    EXPECT_EQ(back->metrics.count("height_p99"), 0u) << "not measured then: empty, not guessed";
+}
+
 TEST_F(SweepRecordTest, SummaryHasOneRowPerRunAndQuotesFields) {
     const Plan plan = makePlan({parseVary("gravity.acceleration=[0,-1],[0,-2]")}, 1, 1, 1);
     std::vector<std::optional<RunRecord>> records(2);
@@ -234,9 +244,10 @@ TEST_F(SweepRecordTest, SummaryHasOneRowPerRunAndQuotesFields) {
     std::getline(lines, row0);
     std::getline(lines, row1);
     EXPECT_FALSE(std::getline(lines, extra));
-    EXPECT_EQ(header.rfind("index,run,gravity.acceleration,seed,status,message,particles,steps,", 0), 0u) << header;
+    EXPECT_EQ(header.rfind("index,run,gravity.acceleration,seed,status,message,warnings,particles,steps,", 0), 0u)
+        << header;
     EXPECT_EQ(row0, "0," + plan.runs[0].name + ",\"[0,-1]\",1,pending," + std::string(kMetricColumns.size(), ','));
-    EXPECT_EQ(row1.rfind("1," + plan.runs[1].name + ",\"[0,-2]\",1,error,\"bad \"\"thing\"\", twice second line\",10,", 0),
+    EXPECT_EQ(row1.rfind("1," + plan.runs[1].name + ",\"[0,-2]\",1,error,\"bad \"\"thing\"\", twice second line\",,10,", 0),
               0u)
         << row1;
     EXPECT_EQ(csvField("plain"), "plain");

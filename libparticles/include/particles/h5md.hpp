@@ -4,7 +4,8 @@
 /// Layout (docs/design.md, "Trajectory file"):
 ///   /h5md                      version = [1, 1]; author/name; creator/name = "particles", version
 ///   /particles/all/box         dimension = 2, boundary = ["none", "none"], edges = [W, H]
-///   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable)
+///   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable; float64,
+///                              or float32, optionally shuffled and deflated: RunParameters::storage)
 ///   /particles/all/velocity    likewise
 ///   /particles/all/id, radius, mass     fixed per particle, id order
 ///   /particles/all@frames      the number of complete frames; rows past it (a run killed in the
@@ -15,14 +16,20 @@
 ///   /checkpoint                the exact engine state at the last frame (for --resume), in two
 ///                              slots written alternately: slot0, slot1 each hold @step, @time,
 ///                              @dt, @precision_bits and id, x, y, dx, dy, ax, ay, radius,
-///                              inv_mass [N]; /checkpoint@slot names the slot last committed
+///                              inv_mass [N], and the overlap monitor's record
+///                              (@overlap_deepest, @overlap_deepest_step, @overlap_warned,
+///                              @overlap_steps_over; absent in earlier files: zero);
+///                              /checkpoint@slot names the slot last committed
 ///                              (written only once that slot is complete and flushed), and its
 ///                              @step, @time, @dt, @precision_bits mirror the slot's; /checkpoint/
 ///                              {id, x, …} are soft links into it (through /checkpoint/current)
 /// Every frame is flushed: a run killed at any moment leaves a file readable up to its last
 /// complete frame, with a checkpoint of a complete step (see h5md_writer.cpp for how). The objects
 /// are in the HDF5 1.10 formats under a version 2 superblock, with paged file space (4 KiB pages,
-/// so that a kill cannot tear an object header): reading takes HDF5 1.10.1 or later.
+/// so that a kill cannot tear an object header): reading takes HDF5 1.10.1 or later. Other
+/// programs may read the file while it is written (the writer shares its lock with readers;
+/// detail::shareWriteLock in io/hdf5_handle.hpp), and the readers here try again when they catch
+/// the file in the middle of a flush.
 
 #include <cstdint>
 #include <memory>
@@ -32,12 +39,24 @@
 
 namespace particles {
 
+/// How a trajectory stores each frame's position and velocity values (the scene's
+/// output.compression and output.precision; docs/run.md, "Trajectory size"). The checkpoint
+/// is float64 and unfiltered whatever this says. Every reader reads every combination.
+struct FrameStorage {
+    bool deflate = false;  ///< HDF5's shuffle filter, then deflate (zlib) at kDeflateLevel
+    bool float32 = false;  ///< float32 values (rounded to nearest) instead of float64
+    static constexpr int kDeflateLevel = 1; ///< zlib's level: measured in docs/run.md
+};
+FrameStorage frameStorage(const OutputSettings& output);
+
 struct RunParameters {
     std::string scene_toml;   ///< sceneToToml() of the resolved scene
     std::string backend;
     int threads = 1;
     double dt = 0.0;
     std::array<double, 2> box{0.0, 0.0};
+    /// Used by H5mdWriter::create() (the file itself then says it: the datasets' type and filters).
+    FrameStorage storage;
 };
 
 class H5mdWriter {

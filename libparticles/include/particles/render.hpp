@@ -1,7 +1,7 @@
 #pragma once
-/// Offline rendering (target particles::render): speed-coloured frames drawn by OpenGL 3.3 core
-/// in an offscreen context (OSMesa, llvmpipe: no display, no GPU), written as PNG files or piped
-/// to ffmpeg as an H.264 MP4. The core does not link it; it takes the engine's read-only
+/// Offline rendering (target particles::render): frames coloured by speed (or group, id, force)
+/// drawn by OpenGL 3.3 core in an offscreen context (OSMesa, llvmpipe: no display, no GPU),
+/// written as PNG files or piped to ffmpeg as an H.264 MP4. The core does not link it; it takes the engine's read-only
 /// Snapshot, as the H5MD writer does.
 ///
 /// Frame geometry (FrameMapping)
@@ -21,9 +21,12 @@
 ///   against it, and before the grid / contact / attractor overlays, which annotate the frame.
 ///
 /// Colours
-///   Each disk has the colour map's colour for speed / max_speed (clamped to [0, 1]), exactly:
-///   the map is sampled into 8-bit colours on the CPU and the GPU only copies them. Where two
-///   disks overlap, either may show (they overlap by a contact's δ, a fraction of a pixel).
+///   Each disk has the colour map's colour for its fraction of the scale (clamped to [0, 1]):
+///   speed / max_speed, or its group, id or force (RenderOptions::color_by), exactly: the map is
+///   sampled into 8-bit colours on the CPU and the GPU only copies them. Where two disks overlap,
+///   either may show (they overlap by a contact's δ, a fraction of a pixel). The background,
+///   letterbox and line colours go with the map (FramePalette); the legend is drawn outside the
+///   world when a letterbox band has room (render/legend.hpp).
 ///
 /// Threading: a FrameRenderer owns a GL context current on the thread that created it; use it
 /// from that thread only. The writers (PNG sequence, ffmpeg) encode on a thread of their own.
@@ -47,17 +50,33 @@ struct Rgba8 {
     friend bool operator==(const Rgba8&, const Rgba8&) = default;
 };
 
-/// The fixed colours of a frame (opaque).
-inline constexpr Rgba8 kBackgroundColour{18, 20, 28, 255};  ///< inside the world, between disks
-inline constexpr Rgba8 kLetterboxColour{0, 0, 0, 255};      ///< outside the world
-inline constexpr Rgba8 kOutlineColour{10, 10, 12, 255};     ///< `outlines`: the disk's rim
-inline constexpr Rgba8 kGridColour{110, 110, 120, 255};     ///< `grid`: cell lines
-inline constexpr Rgba8 kContactColour{255, 255, 255, 255};  ///< `contacts`: centre to centre
-inline constexpr Rgba8 kAttractorColour{255, 0, 255, 255};  ///< the attractor's circle and centre
-/// RenderSubject::lines (walls, obstacles): a light grey, apart from every colour map entry and
-/// from kGridColour. WCAG 2 contrast against kBackgroundColour: relative luminances 0.5800 and
-/// 0.0071, (0.5800 + 0.05) / (0.0071 + 0.05) = 11.0 : 1 (AAA asks for 7 : 1; kGridColour has 3.6).
-inline constexpr Rgba8 kLineColour{200, 200, 205, 255};
+/// The fixed colours of a frame (opaque), chosen per colour map (Colormap::palette()).
+///
+/// The rule, measured with the WCAG 2 contrast ratio (L1 + 0.05) / (L2 + 0.05) of relative
+/// luminances (sRGB decoded): the background is a neutral grey with a ratio of at least 3 against
+/// the map's darkest colour (slow disks must not vanish into it), balanced against the map's
+/// brightest; every line colour (outline, walls, grid, contacts, attractor) and the letterbox has a
+/// ratio of at least 3 against the background. No uniform background stands out from every colour
+/// of a map whose luminance spans 0.02–0.93: colours of the background's own luminance (mid-map)
+/// are told apart by their hue and, with `outlines`, by their rims. The figures (tested:
+/// RenderPalette.*, from the colours themselves):
+///
+///   heat     darkest map colour (0, 32, 223); background (152, 152, 152): 3.20 : 1 (brightest,
+///            yellow: 2.69); outline, contacts and letterbox black: 7.28; walls (20, 20, 20): 6.39;
+///            grid (64, 64, 64): 3.59; attractor (110, 0, 110): 3.86. White would have 2.88 only.
+///   viridis  darkest map colour (68, 1, 84); background (120, 120, 120): 3.45 : 1 (brightest:
+///            3.50); outline and contacts white: 4.42 (against the darkest disks 15.2); letterbox
+///            black: 4.76; walls (16, 16, 16): 4.31; grid (40, 40, 40): 3.34; attractor
+///            (255, 200, 255): 3.14.
+struct FramePalette {
+    Rgba8 background;  ///< inside the world, between disks
+    Rgba8 letterbox;   ///< outside the world
+    Rgba8 outline;     ///< `outlines`: the disk's rim
+    Rgba8 line;        ///< RenderSubject::lines: walls, obstacles
+    Rgba8 grid;        ///< `grid`: cell lines
+    Rgba8 contact;     ///< `contacts`: centre to centre
+    Rgba8 attractor;   ///< the attractor's circle and centre
+};
 
 /// Smallest drawn disk radius (unit: px): √2/2, so a disk covers at least the pixel its centre
 /// falls in.
@@ -65,7 +84,8 @@ inline constexpr double kMinDiskRadiusPx = 0.7072;
 /// Width of an outline, measured inward from the disk's edge (unit: px).
 inline constexpr double kOutlineWidthPx = 1.0;
 
-/// A colour map: speed fraction in [0, 1] → colour, sampled into kSamples 8-bit entries.
+/// A colour map: fraction of the scale in [0, 1] → colour, sampled into kSamples 8-bit entries,
+/// with the frame colours that go with it (FramePalette).
 class Colormap {
 public:
     static constexpr int kSamples = 1024;
@@ -89,12 +109,16 @@ public:
         return static_cast<int>(fraction * (kSamples - 1) + 0.5);
     }
     const std::array<Rgba8, kSamples>& samples() const { return m_samples; }
+    /// Background, letterbox and line colours for this map (see FramePalette).
+    const FramePalette& palette() const { return m_palette; }
 
-    Colormap(std::string name, const std::vector<std::array<double, 4>>& stops); ///< stops: t, r, g, b in [0, 1]
+    /// stops: t, r, g, b in [0, 1]
+    Colormap(std::string name, const std::vector<std::array<double, 4>>& stops, const FramePalette& palette);
 
 private:
     std::string m_name;
     std::array<Rgba8, kSamples> m_samples{};
+    FramePalette m_palette;
 };
 
 /// World → image pixel mapping (see the file comment).
@@ -132,15 +156,28 @@ const char* toString(DiskMethod method);
 /// "auto", "points", "binned"; throws ConfigError otherwise.
 DiskMethod diskMethodFromString(std::string_view name);
 
+/// What a disk's colour shows (render.color_by, `--color-by`); the legend is titled by it.
+enum class ColorBy {
+    Speed, ///< |v| on [0, max_speed] (unit: m/s)
+    Group, ///< the disk's particle group (RenderSubject::group): the map at k / (groups − 1)
+    Id,    ///< the disk's id on [0, N − 1]: where the disks of one region went
+    Force, ///< |F| on [0, max_force] (unit: N): the frame's force values (FrameRenderer::render)
+};
+const char* toString(ColorBy by);
+/// "speed", "group", "id", "force"; throws ConfigError otherwise (naming `what`, e.g. the option).
+ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
+
 struct RenderOptions {
     int width = 1280;                 ///< (unit: px) 1…16384
     int height = 720;
     std::string colormap = "heat";
-    double max_speed = 1.0;           ///< top of the colour scale (unit: m/s), > 0
+    ColorBy color_by = ColorBy::Speed;
+    double max_speed = 1.0;           ///< top of the colour scale for ColorBy::Speed (unit: m/s), > 0
+    double max_force = 1.0;           ///< top of the colour scale for ColorBy::Force (unit: N), > 0
     bool grid = false;                ///< the engine's hash-grid cell lines
-    bool outlines = false;            ///< each disk's rim in kOutlineColour
+    bool outlines = false;            ///< each disk's rim in the palette's outline colour
     bool contacts = false;            ///< a line between the centres of touching disks
-    bool legend = true;               ///< colour bar with speed ticks, and the time (frames ≥ 128 × 96)
+    bool legend = true;               ///< colour scale and the time (frames ≥ 128 × 96; render/legend.hpp)
     DiskMethod method = DiskMethod::Auto;
     /// Width of RenderSubject::lines (unit: px): ≥ 1, or 0 for autoLineWidth(width, height).
     double line_width = 0.0;
@@ -156,10 +193,19 @@ struct RenderSubject {
     std::array<double, 2> world_size{0.0, 0.0};
     std::vector<double> radius;       ///< per particle, id order (unit: m)
     AttractorSettings attractor;      ///< drawn when enabled: circle of its radius at p(t)
-    /// Static straight lines in kLineColour, clipped to the world (see the file comment): the
-    /// scene's walls (wallLines()), line-segment obstacles. Finite numbers; empty draws nothing.
+    /// Static straight lines in the palette's line colour, clipped to the world (see the file
+    /// comment): the scene's walls (wallLines()), line-segment obstacles. Finite numbers; empty
+    /// draws nothing.
     std::vector<std::array<double, 4>> lines; ///< x0, y0, x1, y1 (unit: m, world coordinates)
+    /// ColorBy::Group: each disk's group index (id order, one per radius), 0 … groups − 1.
+    std::vector<std::uint32_t> group;
 };
+
+/// The group index of every disk of `scene`, id order: ids are given group by group in scene
+/// order (spawn.cpp), group k holding its `count` disks (a list: its positions). A file group
+/// without a count takes what is left of `particles`, when it is the only such group. Throws
+/// ConfigError when the sizes cannot be known or do not add up to `particles`.
+std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles);
 
 /// The scene's box walls as RenderSubject::lines: one per side in walls.sides (left x = 0, right
 /// x = W, bottom y = 0, top y = H, each the whole side), none when walls are not enabled.
@@ -187,8 +233,11 @@ public:
     static std::unique_ptr<FrameRenderer> create(const RenderOptions& options, RenderSubject subject);
     virtual ~FrameRenderer() = default;
 
-    /// Draws one frame (positions and velocities of `snapshot`, id order) into `out`.
-    virtual void render(const Snapshot& snapshot, Image& out) = 0;
+    /// Draws one frame (positions and velocities of `snapshot`, id order) into `out`. `force`:
+    /// |F| per disk, id order (unit: N), needed by ColorBy::Force only (ConfigError when its size
+    /// is not the disks').
+    virtual void render(const Snapshot& snapshot, Image& out, const std::vector<double>& force) = 0;
+    void render(const Snapshot& snapshot, Image& out) { render(snapshot, out, {}); }
 
     /// The method in use (Auto resolved at creation).
     virtual DiskMethod method() const = 0;
@@ -198,13 +247,15 @@ public:
     virtual std::string glDescription() const = 0;
 };
 
-/// The scale "auto" settles on: the 99th percentile of speed over the frames given (`particles
-/// render` gives the first tenth of its frames, at least kAutoScaleFrames), rounded up to 1, 2, 2.5 or 5 × 10^k; the fastest disk when
-/// that is 0; 1 m/s when nothing moves at all.
-class SpeedScale {
+/// The automatic colour scale (render.max_speed = "auto"; the force scale of ColorBy::Force): the
+/// 99th percentile of the values over the frames given, rounded up to 1, 2, 2.5 or 5 × 10^k; the
+/// largest value when that is 0; 1 when every value is 0. Which frames: scaleWindowEnd().
+class AutoScale {
 public:
-    static constexpr int kAutoScaleFrames = 20;
-    void add(const Snapshot& snapshot);
+    /// One frame's values (speeds, forces), any order.
+    void add(const std::vector<double>& values);
+    /// One frame's speeds.
+    void addSpeeds(const Snapshot& snapshot);
     double value() const;
     int frames() const { return m_frames; }
 
@@ -212,6 +263,16 @@ private:
     double m_p99 = 0.0, m_max = 0.0;
     int m_frames = 0;
 };
+
+/// The automatic scale's window, one rule wherever the frames come from (simulated on the fly or
+/// read from a trajectory): the frames of the render — of the video, for a still — whose
+/// simulated time lies in the first kAutoScaleFraction of its span, t ≤ t_first + (t_last −
+/// t_first) · kAutoScaleFraction, and at least the first kAutoScaleMinFrames of them. So a
+/// trajectory stored every 1000 steps and a render every 200 steps judge the same seconds of
+/// the run. Returns how many of `times` (the frames' times, increasing) are in it.
+inline constexpr double kAutoScaleFraction = 0.1;
+inline constexpr std::size_t kAutoScaleMinFrames = 2;
+std::size_t scaleWindowFrames(const std::vector<double>& times);
 /// Smallest of 1, 2, 2.5, 5 × 10^k that is ≥ value (value > 0).
 double niceCeil(double value);
 

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,15 @@ struct ParticleGroup {
     double density = 1.0;              ///< (unit: kg/m²) mass = density · π r²
     std::array<double, 4> region{};    ///< x0, y0, x1, y1 (unit: m); default the whole world
     std::array<double, 2> velocity{};  ///< (unit: m/s) initial velocity of every disk
+    /// Random initial velocities, drawn from `seed` (docs/scenes.md): each component of each disk
+    /// gets a Gaussian of standard deviation σ added to `velocity` (or to its `velocities` entry).
+    /// velocity_spread gives σ (unit: m/s); temperature gives σ = √(T/m) per disk (unit: J, k_B = 1:
+    /// each disk's mean kinetic energy of the random part is T, ½T per component). At most one of
+    /// the two is > 0; 0 = none. Not for spawn = "file" (its velocities are the file's).
+    double velocity_spread = 0.0;
+    double temperature = 0.0;
     double spacing = 0.0;              ///< lattice/hex pitch (unit: m); 0 = 1.1 · largest diameter
-    std::uint64_t seed = 1;            ///< random positions and radius spread
+    std::uint64_t seed = 1;            ///< random positions, radius spread and velocities
     std::vector<std::array<double, 2>> positions;  ///< list spawn
     std::vector<std::array<double, 2>> velocities; ///< list spawn; empty = all `velocity`
     std::vector<double> radii;                     ///< list spawn; empty = radius / spread
@@ -40,9 +48,18 @@ struct ParticleGroup {
 struct TimeSettings {
     bool dt_auto = true;               ///< dt from the stiffest, lightest contact (docs/numerics.md §1.4)
     double dt = 0.0;                   ///< (unit: s) used when dt_auto is false
-    std::int64_t steps = 1000;         ///< default run length
+    std::int64_t steps = 1000;         ///< default run length (unused when `duration` is set)
+    /// (unit: s) the run length as simulated time instead of a step count: stepsFor(dt) steps.
+    /// Exclusive with `steps` in a file; a --set of one replaces the file's other (docs/scenes.md).
+    std::optional<double> duration;
     Precision precision = Precision::Float32;
     SourceLocation dt_where;
+
+    /// The run length in steps for the step `dt` (unit: s): `steps`, or for a duration the whole
+    /// number ceil(duration/dt − 1e-9), so a duration that is a multiple of dt up to round-off
+    /// (1e-9 of a step) is not one step longer. Computed once dt is known (Simulation::dt()).
+    /// Throws ConfigError when that is more than 2^62 steps.
+    std::int64_t stepsFor(double dt) const;
 };
 
 struct GravitySettings {
@@ -133,15 +150,25 @@ struct RelaxSettings {
 struct OutputSettings {
     std::string trajectory;   ///< H5MD path; empty = no trajectory unless -o is given
     std::int64_t every = 100; ///< steps between frames
+    /// Filters on each frame's position and velocity values (docs/run.md, "Trajectory size"):
+    /// "none", or "deflate": HDF5's shuffle, then deflate (zlib). Lossless; readers need nothing.
+    enum class Compression { None, Deflate } compression = Compression::None;
+    /// The stored type of each frame's position and velocity values: "float64", or "float32"
+    /// (rounded to nearest). Checkpoints stay float64 whatever this says: --resume stays exact.
+    enum class Storage { Float64, Float32 } precision = Storage::Float64;
 };
 
+/// [render]: `particles render` (docs/render.md).
 struct RenderSettings {
-    int width = 1280;
-    int height = 720;
-    std::int64_t every = 50;
-    std::string colormap = "heat";
-    bool max_speed_auto = true;
-    double max_speed = 0.0;
+    int width = 1280;                  ///< (unit: px)
+    int height = 720;                  ///< (unit: px)
+    std::int64_t every = 50;           ///< steps between frames
+    std::string colormap = "heat";     ///< heat, viridis
+    std::string color_by = "speed";    ///< what the colours show: speed, group, id, force
+    bool max_speed_auto = true;        ///< top of the speed scale from the first frames
+    double max_speed = 0.0;            ///< (unit: m/s) when not auto
+    bool max_force_auto = true;        ///< top of the force scale (color_by = "force") likewise
+    double max_force = 0.0;            ///< (unit: N) when not auto
     std::vector<std::string> overlays; ///< grid, outlines, contacts
 };
 

@@ -42,6 +42,17 @@ struct ParticleConstants {
     std::vector<double> mass;
 };
 
+/// What the overlap monitor (docs/numerics.md H5) has recorded since step 0: carried by a
+/// checkpoint so that a resumed run reports the deepest overlap of the whole run and raises only
+/// the warnings the uninterrupted run would have raised. All zero: nothing recorded (a fresh run,
+/// or a trajectory file written before the record was stored).
+struct OverlapHistory {
+    double deepest = 0.0;          ///< the deepest overlap seen (unit: m)
+    std::int64_t deepest_step = 0; ///< the step it was seen at
+    double warned = 0.0;           ///< the overlap of the last warning (unit: m); the next warns above twice it
+    std::int64_t steps_over = 0;   ///< steps whose deepest overlap was above the warning threshold
+};
+
 /// The exact engine state, in memory order, enough to continue bit for bit. Values are stored as
 /// double: every float32 value is exactly representable.
 struct Checkpoint {
@@ -54,6 +65,8 @@ struct Checkpoint {
     /// numerics.dashpot_velocity = "extrapolated" only: the accelerations of the step before
     /// (a_prev), held in memory for the engine's own recovery; not stored in trajectory files.
     std::vector<double> prev_ax, prev_ay;
+    /// The overlap monitor's record up to this step; restore() continues from it.
+    OverlapHistory overlap;
 };
 
 /// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.
@@ -188,7 +201,8 @@ public:
     /// Warnings raised while stepping since the last call (an overlap beyond
     /// contacts.overlap_warning × R_min, naming the pair and step), oldest first.
     virtual std::vector<std::string> takeWarnings() = 0;
-    /// The largest overlap seen over contacts and walls since the start (unit: m), with its step.
+    /// The largest overlap seen over contacts and walls since step 0 (unit: m), with its step; a
+    /// run restored from a checkpoint includes what the checkpoint recorded.
     virtual double maxOverlapSeen() const = 0;
     virtual std::int64_t maxOverlapStep() const = 0;
     virtual const RelaxReport& relaxReport() const = 0;
@@ -215,7 +229,8 @@ public:
     virtual Observables observables() const = 0;
     virtual ParticleConstants constants() const = 0;
     virtual void checkpoint(Checkpoint& out) const = 0;
-    /// Replaces the state by a checkpoint of the same scene. Throws ConfigError on a mismatch.
+    /// Replaces the state, and the overlap monitor's record (warnings not yet taken are dropped),
+    /// by a checkpoint of the same scene. Throws ConfigError on a mismatch.
     virtual void restore(const Checkpoint& checkpoint) = 0;
 
     virtual const PhaseTimes& phaseTimes() const = 0;

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "particles/simulation.hpp"
+
 namespace particles::detail {
 
 class OverlapMonitor {
@@ -40,6 +42,20 @@ public:
     }
     double seen() const { return m_seen; }
     std::int64_t seenStep() const { return m_seen_step; }
+
+    /// What the monitor has recorded so far, for a checkpoint.
+    OverlapHistory history() const { return {m_seen, m_seen_step, m_warned, m_steps_over}; }
+    /// Continues from a checkpoint's record (a resumed run, or a step back): the deepest overlap
+    /// and the warned level are the run's so far, so the next warning is the one the run would
+    /// have raised anyway. Warnings not yet taken are dropped: they belong to steps after the
+    /// checkpoint, which will be observed (and warned about) again.
+    void restore(const OverlapHistory& history) {
+        m_seen = history.deepest;
+        m_seen_step = history.deepest_step;
+        m_warned = history.warned;
+        m_steps_over = history.steps_over;
+        m_warnings.clear();
+    }
 
 private:
     double m_fraction = 0.1, m_r_min = 0.0, m_threshold = 0.0, m_design_speed = 0.0;

@@ -121,6 +121,8 @@ public:
         });
         computeForces(/*reorder=*/true);
         checkOverlap();
+        // A resumed state was watched by the run that wrote it: restore() brings that record.
+        if (options.resume_from) static_cast<void>(takeWarnings());
         if (warnings)
             for (auto& w : takeWarnings()) warnings->push_back(std::move(w));
         startUp();
@@ -297,6 +299,7 @@ public:
         copy(m_store.radius, out.radius);
         copy(m_store.inv_mass, out.inv_mass);
         withForm([&](const auto& form) { form.save(out); });
+        out.overlap = m_monitor.history();
     }
 
     void restore(const Checkpoint& c) override {
@@ -335,6 +338,7 @@ public:
             for (std::size_t i = 0; i < n; ++i) form.refresh(m_store, i, m_dt);
         });
         m_step = c.step;
+        m_monitor.restore(c.overlap);
         // A checkpoint taken after a setDt() carries a time that is not step·dt.
         if (c.time == static_cast<double>(c.step) * c.dt) {
             m_time0 = 0.0;

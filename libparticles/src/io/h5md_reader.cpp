@@ -172,9 +172,7 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
     return values;
 }
 
-} // namespace
-
-ResumeData readResumeData(const std::string& path) {
+ResumeData readResumeDataOnce(const std::string& path) {
     detail::ErrorPrintingOff quiet;
     const Hdf5Context context(path);
     const File file = detail::openFile(context, H5F_ACC_RDONLY);
@@ -207,10 +205,20 @@ ResumeData readResumeData(const std::string& path) {
     std::vector<double>* arrays[] = {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass};
     for (std::size_t a = 0; a < std::size(arrays); ++a)
         *arrays[a] = readVector<double>(context, f, base + "/" + kArrays[a], H5T_NATIVE_DOUBLE, n);
+    // The overlap monitor's record; a file of an earlier version has none (zero: start afresh).
+    double* reals[] = {&c.overlap.deepest, &c.overlap.warned};
+    std::int64_t* counts[] = {&c.overlap.deepest_step, &c.overlap.steps_over};
+    for (std::size_t a = 0; a < std::size(reals); ++a)
+        if (detail::attributeExists(f, base, detail::kOverlapRealAttributes[a]))
+            *reals[a] = detail::readAttribute<double>(context, f, base, detail::kOverlapRealAttributes[a], H5T_NATIVE_DOUBLE);
+    for (std::size_t a = 0; a < std::size(counts); ++a)
+        if (detail::attributeExists(f, base, detail::kOverlapCountAttributes[a]))
+            *counts[a] = detail::readAttribute<std::int64_t>(context, f, base, detail::kOverlapCountAttributes[a],
+                                                             H5T_NATIVE_INT64);
     return data;
 }
 
-LoadedFrame readLastFrame(const std::string& path) {
+LoadedFrame readLastFrameOnce(const std::string& path) {
     detail::ErrorPrintingOff quiet;
     const Hdf5Context context(path);
     const File file = detail::openFile(context, H5F_ACC_RDONLY);
@@ -226,6 +234,18 @@ LoadedFrame readLastFrame(const std::string& path) {
     frame.radius = readLastValue(context, f, group + "/radius", 1, false, limit, &n);
     frame.mass = readLastValue(context, f, group + "/mass", 1, false, limit, &n);
     return frame;
+}
+
+} // namespace
+
+// A file being written (`particles run` shares its lock with readers) can be read in between two
+// flushes: try again while it changes (detail::readWhileWritten).
+ResumeData readResumeData(const std::string& path) {
+    return detail::readWhileWritten(path, [&] { return readResumeDataOnce(path); });
+}
+
+LoadedFrame readLastFrame(const std::string& path) {
+    return detail::readWhileWritten(path, [&] { return readLastFrameOnce(path); });
 }
 
 } // namespace particles

@@ -6,7 +6,8 @@
 //   /particles/all              @frames int64: the number of complete frames (see below)
 //   /particles/all/box          @dimension int32 = 2, @boundary str[2] = ["none", "none"],
 //                               edges float64[2]
-//   /particles/all/position     step int64[F], time float64[F], value float64[F, N, 2]
+//   /particles/all/position     step int64[F], time float64[F], value float64[F, N, 2] (or
+//                               float32, or shuffled + deflated: see below)
 //   /particles/all/velocity     likewise
 //   /particles/all/id           int64[N] = 0…N−1;  radius, mass float64[N]   (id order)
 //   /observables/<name>         step int64[F], time float64[F], value float64[F] (int64[F] for
@@ -18,7 +19,9 @@
 //                               @step int64, @time, @dt float64, @precision_bits int32
 //                               (32, 64, or 3264 for "mixed": float64 x, y, float32 the rest);
 //                               id int64[N] and x, y, dx, dy, ax, ay, radius, inv_mass float64[N]
-//                               in the engine's memory order (contiguous, allocated at creation)
+//                               in the engine's memory order (contiguous, allocated at creation);
+//                               the overlap monitor's record: @overlap_deepest, @overlap_warned
+//                               float64 (m), @overlap_deepest_step, @overlap_steps_over int64
 //   /checkpoint                 @slot int32: the committed slot; @step, @time, @dt,
 //                               @precision_bits: that slot's, mirrored; current: soft link to
 //                               that slot; id, x, …, inv_mass: soft links to current/<name>, so
@@ -66,8 +69,16 @@
 // frame by at most 65536 particles (1 MiB of float64 pairs): a frame is written as whole chunks
 // and a reader of one frame touches only that frame. Scalar series use chunks of 1024 frames,
 // since one chunk per frame would cost an index entry per eight bytes of data.
+// Position and velocity values are float64, or float32 and/or shuffled + deflated as
+// RunParameters::storage says (output.precision, output.compression; docs/run.md, "Trajectory
+// size"): each chunk is written once, whole, so a filtered chunk is compressed once and never
+// reallocated. Everything else, the checkpoint above all, stays float64 and unfiltered.
 
 #include "particles/h5md.hpp"
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <array>
@@ -178,9 +189,26 @@ void writeStringDataset(const Hdf5Context& context, hid_t file, const std::strin
     writeDataset(context, file, path, type.get(), type.get(), 0, nullptr, padded.data());
 }
 
-/// An empty, extendable, chunked dataset of `rank` dimensions whose first one counts frames.
+/// Deflate allocates and frees a few hundred KiB per chunk (zlib's state for each compress2()
+/// call, HDF5's filter buffers). glibc gives the top of its heap back to the kernel once more
+/// than 128 KiB of it is free, so every chunk shrank the heap and grew it again: page faults and,
+/// on a VM, TLB shootdowns. Measured with `particles run apps/scenes/default.toml --backend serial
+/// --steps 12000 --every 20 --set output.compression=deflate` (601 frames of 4,000 disks, load
+/// 1.6 on the 2-core VM): output 1.59 s and 0.9 s of system time for the process, against 0.60 s
+/// and 0.1 s with the pages kept (5.5 s against 2.0 s under a load of 5). Keeping up to 64 MiB of
+/// free heap mapped (M_TRIM_THRESHOLD, once per process, glibc only) costs nothing in a run.
+void keepFreedHeapForDeflate() {
+#if defined(__GLIBC__)
+    static const bool once = [] { return mallopt(M_TRIM_THRESHOLD, 64 << 20) == 1; }();
+    static_cast<void>(once);
+#endif
+}
+
+/// An empty, extendable, chunked dataset of `rank` dimensions whose first one counts frames;
+/// `deflate`: shuffled, then deflated, chunk by chunk.
 Dataset createExtendable(const Hdf5Context& context, hid_t file, const std::string& path,
-                         hid_t file_type, int rank, const hsize_t* frame_dims, hsize_t chunk_frames) {
+                         hid_t file_type, int rank, const hsize_t* frame_dims, hsize_t chunk_frames,
+                         bool deflate = false) {
     std::array<hsize_t, 3> dims{0, 0, 0};
     std::array<hsize_t, 3> max_dims{H5S_UNLIMITED, 0, 0};
     std::array<hsize_t, 3> chunk{chunk_frames, 1, 1};
@@ -193,6 +221,14 @@ Dataset createExtendable(const Hdf5Context& context, hid_t file, const std::stri
     const Dataspace space = simpleSpace(context, rank, dims.data(), max_dims.data());
     PropertyList create(context.check(H5Pcreate(H5P_DATASET_CREATE), "create a property list"));
     context.checkStatus(H5Pset_chunk(create.get(), rank, chunk.data()), "set the chunking of", path);
+    if (deflate) {
+        // Shuffle first: it groups the bytes of equal significance (sign and exponent bytes of
+        // nearby values agree), which is what lets deflate find repeats in floating-point data.
+        if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0)
+            context.invalid("output.compression = \"deflate\": this HDF5 library has no deflate (zlib) filter");
+        context.checkStatus(H5Pset_shuffle(create.get()), "set the shuffle filter of", path);
+        context.checkStatus(H5Pset_deflate(create.get(), FrameStorage::kDeflateLevel), "set the deflate filter of", path);
+    }
     return Dataset(context.check(H5Dcreate2(file, path.c_str(), file_type, space.get(), H5P_DEFAULT,
                                             create.get(), H5P_DEFAULT),
                                  "create dataset", path));
@@ -219,6 +255,15 @@ void writeStateAttributes(const Hdf5Context& context, hid_t file, const std::str
     writeAttribute(context, file, object, "precision_bits", H5T_STD_I32LE, H5T_NATIVE_INT32, scalar.get(), &bits);
 }
 
+/// The overlap monitor's record of `checkpoint` as the slot attributes of hdf5_handle.hpp, in
+/// the order of kOverlapRealAttributes, kOverlapCountAttributes.
+std::array<double, 2> overlapReals(const Checkpoint& checkpoint) {
+    return {checkpoint.overlap.deepest, checkpoint.overlap.warned};
+}
+std::array<std::int64_t, 2> overlapCounts(const Checkpoint& checkpoint) {
+    return {checkpoint.overlap.deepest_step, checkpoint.overlap.steps_over};
+}
+
 TimeSeries namedSeries(const std::string& path, int frame_rank) {
     TimeSeries series;
     series.path = path;
@@ -230,14 +275,15 @@ TimeSeries namedSeries(const std::string& path, int frame_rank) {
 }
 
 TimeSeries createTimeSeries(const Hdf5Context& context, hid_t file, const std::string& path,
-                            hid_t value_type, int frame_rank, std::array<hsize_t, 2> frame_dims) {
+                            hid_t value_type, int frame_rank, std::array<hsize_t, 2> frame_dims,
+                            bool deflate = false) {
     createGroup(context, file, path);
     TimeSeries series = namedSeries(path, frame_rank);
     series.frame_dims = frame_dims;
     series.step = createExtendable(context, file, series.step_name, H5T_STD_I64LE, 1, nullptr, kScalarChunk);
     series.time = createExtendable(context, file, series.time_name, H5T_IEEE_F64LE, 1, nullptr, kScalarChunk);
     series.value = createExtendable(context, file, series.value_name, value_type, 1 + frame_rank,
-                                    frame_dims.data(), frame_rank == 0 ? kScalarChunk : 1);
+                                    frame_dims.data(), frame_rank == 0 ? kScalarChunk : 1, deflate);
     return series;
 }
 
@@ -367,6 +413,7 @@ public:
         for (std::size_t a = 0; a < arrays.size(); ++a)
             putArray(slot, kCheckpointArrays[a], H5T_NATIVE_DOUBLE, arrays[a]->data());
         putStateAttributes(slot, checkpoint);
+        putOverlapAttributes(slot, checkpoint);
         flush();
 
         // 2. The commit: /checkpoint names the slot and mirrors its attributes, flushed.
@@ -463,6 +510,18 @@ private:
         putAttribute(group.get(), object, "precision_bits", H5T_STD_I32LE, H5T_NATIVE_INT32, &bits);
     }
 
+    /// The overlap monitor's record on a slot (on the slot only: /checkpoint mirrors what picks
+    /// the slot, not the whole state). A slot of an earlier version's file gets them on first use.
+    void putOverlapAttributes(const std::string& slot, const Checkpoint& checkpoint) {
+        const Group group(m_context.check(H5Gopen2(m_file.get(), slot.c_str(), H5P_DEFAULT), "open group", slot));
+        const auto reals = overlapReals(checkpoint);
+        const auto counts = overlapCounts(checkpoint);
+        for (std::size_t a = 0; a < reals.size(); ++a)
+            putAttribute(group.get(), slot, detail::kOverlapRealAttributes[a], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &reals[a]);
+        for (std::size_t a = 0; a < counts.size(); ++a)
+            putAttribute(group.get(), slot, detail::kOverlapCountAttributes[a], H5T_STD_I64LE, H5T_NATIVE_INT64, &counts[a]);
+    }
+
     /// Writes the scalar attribute <object>@<name> in place, creating it on first use.
     /// The attribute is reached through an open handle of its object: HDF5 1.10 cannot write an
     /// existing attribute opened with H5Aopen_by_name() ("can't locate open attribute?").
@@ -501,6 +560,13 @@ std::vector<std::string> seriesPaths() {
 
 } // namespace
 
+FrameStorage frameStorage(const OutputSettings& output) {
+    FrameStorage storage;
+    storage.deflate = output.compression == OutputSettings::Compression::Deflate;
+    storage.float32 = output.precision == OutputSettings::Storage::Float32;
+    return storage;
+}
+
 std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const RunParameters& parameters,
                                                const ParticleConstants& constants) {
     detail::ErrorPrintingOff quiet;
@@ -513,7 +579,9 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     const PropertyList access = detail::writerAccess(context);
     const PropertyList creation = detail::writerCreation(context);
+    detail::refuseIfOpenElsewhere(context); // HDF5 would truncate it before it found the lock taken
     File file(context.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()), "create"));
+    detail::shareWriteLock(context, file.get()); // readers may follow the run (hdf5_handle.hpp)
     // The superblock is written (version 2) with the bounds above; the objects take the 1.10
     // formats, for the chunk index of the time series: an extensible array, which an appended
     // frame extends without rewriting where earlier frames are indexed (a version 1 B-tree, the
@@ -582,8 +650,13 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     // Time series, in the order writeFrame() fills them.
     std::vector<TimeSeries> series;
     const auto paths = seriesPaths();
-    series.push_back(createTimeSeries(context, f, paths[0], H5T_IEEE_F64LE, 2, {count, 2}));
-    series.push_back(createTimeSeries(context, f, paths[1], H5T_IEEE_F64LE, 2, {count, 2}));
+    // Position and velocity as output.precision and output.compression say (the readers convert
+    // any float type to double and undo the filters); everything else float64 and unfiltered.
+    const FrameStorage& storage = parameters.storage;
+    if (storage.deflate) keepFreedHeapForDeflate();
+    const hid_t frame_type = storage.float32 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
+    series.push_back(createTimeSeries(context, f, paths[0], frame_type, 2, {count, 2}, storage.deflate));
+    series.push_back(createTimeSeries(context, f, paths[1], frame_type, 2, {count, 2}, storage.deflate));
     createGroup(context, f, "/observables");
     for (std::size_t s = 2; s < paths.size(); ++s) {
         const hid_t type = s + 1 == paths.size() ? H5T_STD_I64LE : H5T_IEEE_F64LE;
@@ -631,6 +704,15 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
             empty.step = -1;
             empty.precision_bits = 0;
             writeStateAttributes(context, f, slot, empty);
+            const Dataspace scalar = scalarSpace(context);
+            const auto reals = overlapReals(empty);
+            const auto counts = overlapCounts(empty);
+            for (std::size_t a = 0; a < reals.size(); ++a)
+                writeAttribute(context, f, slot, detail::kOverlapRealAttributes[a], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                               scalar.get(), &reals[a]);
+            for (std::size_t a = 0; a < counts.size(); ++a)
+                writeAttribute(context, f, slot, detail::kOverlapCountAttributes[a], H5T_STD_I64LE, H5T_NATIVE_INT64,
+                               scalar.get(), &counts[a]);
             for (const char* name : detail::kCheckpointDatasets) {
                 const std::string path = std::string(slot) + "/" + name;
                 const hid_t type = std::string_view(name) == "id" ? H5T_STD_I64LE : H5T_IEEE_F64LE;
@@ -656,6 +738,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     const PropertyList access = detail::writerAccess(context);
     File file = detail::openFile(context, H5F_ACC_RDWR, access.get());
     const hid_t f = file.get();
+    detail::shareWriteLock(context, f);
     // A run killed in the middle of a flush may have left data, and an index pointing to it, past
     // the end-of-allocation that the superblock records (the superblock is written last). Only
     // rows past the frame count can point there, but cutting them must not trip over it.
@@ -675,6 +758,11 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     const auto paths = seriesPaths();
     for (std::size_t s = 0; s < paths.size(); ++s)
         series.push_back(openTimeSeries(context, f, paths[s], s < 2 ? 2 : 0));
+    {
+        const PropertyList create(context.check(H5Dget_create_plist(series[0].value.get()), "get the properties of",
+                                                series[0].value_name));
+        if (H5Pget_nfilters(create.get()) > 0) keepFreedHeapForDeflate(); // frames appended deflated
+    }
     const hsize_t particle_count = series[0].frame_dims[0];
     if (series[0].frame_dims[1] != 2 || series[1].frame_dims != series[0].frame_dims)
         context.invalid("position and velocity are not both [frames, N, 2]");

@@ -16,15 +16,22 @@
 /// HDF5 stays out of every public header: only the two .cpp files of particles::h5md (and the
 /// tests, which check the layout with the raw C API) include this one.
 
+#include <fcntl.h>
 #include <hdf5.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
+#include <chrono>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -192,6 +199,87 @@ inline PropertyList writerCreation(const Hdf5Context& context) {
     return creation;
 }
 
+/// Lets other programs read a trajectory while it is written (`render --from`, h5py, a
+/// spawn = "file" from a running run) and still keeps other writers out. HDF5 locks a file it
+/// opens for writing with an exclusive flock(), on which every other HDF5 program's open fails,
+/// readers' too ("unable to lock file, errno = 11"). The writer turns it into a shared lock: a
+/// reader's open takes a shared lock and succeeds, a second writer needs an exclusive one and is
+/// refused as before. A reader sees the file as the writer's last flush left it, which the writer
+/// keeps readable at every moment (h5md_writer.cpp, "Crash safety"); what it reads is the first
+/// /particles/all@frames rows.
+/// Rejected: HDF5's single-writer/multiple-reader mode (SWMR, H5F_ACC_SWMR_WRITE). It needs a
+/// version 3 superblock, whose "open for writing" flag makes every non-SWMR reader (h5py's
+/// default, h5dump, our own) refuse the file of a killed run until `h5clear -s` is run, and its
+/// writer may only write dataset values, while every commit here rewrites an attribute
+/// (@frames, /checkpoint@slot) and a checkpoint commit moves a link (/checkpoint/current).
+/// Where flock() is not supported (some network file systems: ENOSYS, ENOLCK, EOPNOTSUPP) HDF5
+/// has no lock to share either, and nothing is done.
+inline void shareWriteLock(const Hdf5Context& context, hid_t file) {
+    void* handle = nullptr;
+    {
+        PropertyList access(context.check(H5Fget_access_plist(file), "get the access properties of"));
+        if (H5Pget_driver(access.get()) != H5FD_SEC2) return; // not a POSIX file descriptor
+    }
+    context.checkStatus(H5Fget_vfd_handle(file, H5P_DEFAULT, &handle), "get the file descriptor of");
+    const int fd = *static_cast<const int*>(handle);
+    if (::flock(fd, LOCK_SH | LOCK_NB) == 0) return;
+    const int error = errno;
+    if (error == ENOSYS || error == ENOLCK || error == EOPNOTSUPP) return;
+    // Linux converts a lock by releasing it first: another writer took the file in between.
+    throw IoError("cannot share the lock of '" + context.path() + "' with readers: " + std::strerror(error) +
+                  " (another program opened it for writing)");
+}
+
+/// Refuses to replace a file that another program has open: `particles run` writing it, or a
+/// reader (`render --from`, h5py). HDF5 would destroy it first: H5Fcreate(H5F_ACC_TRUNC) opens
+/// the file with O_TRUNC and only then tries the lock that fails (HDF5 1.10, H5F_open), so the
+/// run it refuses has already cut the other program's file to nothing. Here the lock is tried
+/// first, on a descriptor of our own (closing it releases the lock); a file nobody holds is then
+/// created by HDF5 as before. Programs that run HDF5 without file locking
+/// (HDF5_USE_FILE_LOCKING=FALSE) hold no lock and are not seen.
+inline void refuseIfOpenElsewhere(const Hdf5Context& context) {
+    const int fd = ::open(context.path().c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return; // no such file yet, or unreadable: H5Fcreate says what is wrong
+    const int status = ::flock(fd, LOCK_EX | LOCK_NB);
+    const int error = errno;
+    ::close(fd);
+    if (status != 0 && error == EWOULDBLOCK)
+        throw IoError("cannot replace '" + context.path() +
+                      "': another program has it open (a run writing it, or a reader such as render --from or "
+                      "h5py); write to another file or close that program first");
+}
+
+/// Size and modification time of `path` (zero when it cannot be read): whether a file changed.
+inline std::pair<std::uintmax_t, std::filesystem::file_time_type> fileStamp(const std::string& path) {
+    std::error_code error;
+    const std::uintmax_t size = std::filesystem::file_size(path, error);
+    const auto time = std::filesystem::last_write_time(path, error);
+    return {error ? 0 : size, error ? std::filesystem::file_time_type{} : time};
+}
+
+/// Returns `read()` (a reader that opens `path`, reads and closes it), tried again while it fails
+/// with IoError and the file changes under it: the file is being written (shareWriteLock()).
+/// A reader that opens the file during one of the writer's flushes can find it between two
+/// states: a superblock whose end of file lies past the bytes written so far ("truncated file"),
+/// a frame count newer than the end of allocation it read at open ("addr overflow"), a block
+/// being rewritten ("incorrect metadata checksum"). Measured with h5py polling `particles run
+/// --every 20` on the default scene: 2 % of opens; the next try reads the next state. A file that
+/// does not change within 20 ms is not being written: its error is real and thrown.
+template <class Read>
+auto readWhileWritten(const std::string& path, Read&& read) -> decltype(read()) {
+    constexpr int kTries = 50; // a second of flushes at most
+    for (int attempt = 1;; ++attempt) {
+        const auto before = fileStamp(path);
+        try {
+            return read();
+        } catch (const IoError&) {
+            if (attempt >= kTries) throw;
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            if (fileStamp(path) == before) throw;
+        }
+    }
+}
+
 /// Opens an existing file, telling "no such file" and "not an HDF5 file" apart from other failures.
 inline File openFile(const Hdf5Context& context, unsigned flags, hid_t access = H5P_DEFAULT) {
     const std::string& path = context.path();
@@ -336,7 +424,7 @@ T readAttribute(const Hdf5Context& context, hid_t file, const std::string& objec
 // The checkpoint (see h5md_writer.cpp for how it is written):
 //   /checkpoint/slot0, /checkpoint/slot1   two complete copies of the state, written alternately:
 //                              @step, @time, @dt, @precision_bits; id, x, y, dx, dy, ax, ay,
-//                              radius, inv_mass [N]
+//                              radius, inv_mass [N]; the overlap monitor's record (below)
 //   /checkpoint@slot           int32 0 or 1: the slot last committed; @step, @time, @dt and
 //                              @precision_bits mirror that slot's
 //   /checkpoint/current        soft link to that slot; /checkpoint/<array> soft links to
@@ -354,6 +442,11 @@ inline constexpr const char* kCheckpointGroup = "/checkpoint";
 inline constexpr std::array<const char*, 2> kCheckpointSlots{"/checkpoint/slot0", "/checkpoint/slot1"};
 inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",      "dx",      "dy",
                                                                 "ax", "ay", "radius", "inv_mass"};
+/// The overlap monitor's record (Checkpoint::overlap) on each slot, beside @step: float64
+/// @overlap_deepest, @overlap_warned (unit: m), int64 @overlap_deepest_step, @overlap_steps_over.
+/// Slots of earlier files lack them: they read as zero (the monitor starts afresh).
+inline constexpr std::array<const char*, 2> kOverlapRealAttributes{"overlap_deepest", "overlap_warned"};
+inline constexpr std::array<const char*, 2> kOverlapCountAttributes{"overlap_deepest_step", "overlap_steps_over"};
 inline constexpr const char* kFrameCountGroup = "/particles/all";
 inline constexpr const char* kFrameCountAttribute = "frames";
 

@@ -11,17 +11,19 @@ namespace particles {
 namespace {
 
 /// The seed's heat map: blue → green → yellow → red, linear between equally spaced stops.
-const std::vector<std::array<double, 4>> kHeatStops = {
+/// (constexpr, like every table here: Colormap::byName() may be called during another file's static
+/// initialisation, before a dynamically initialised table would exist.)
+constexpr std::array<std::array<double, 4>, 4> kHeatStops = {{
     {0.0, 0.0, 0.0, 1.0},
     {1.0 / 3.0, 0.0, 1.0, 0.0},
     {2.0 / 3.0, 1.0, 1.0, 0.0},
     {1.0, 1.0, 0.0, 0.0},
-};
+}};
 
 /// viridis (Nathaniel J. Smith, Stefan van der Walt, Eric Firing; matplotlib's `_viridis_data`,
 /// CC0): every 8th of its 256 entries and the last, at t = index / 255. Linear interpolation
 /// between them stays within 0.4 of an 8-bit level of the full table.
-const std::vector<std::array<double, 4>> kViridisStops = {
+constexpr std::array<std::array<double, 4>, 33> kViridisStops = {{
     {0.0 / 255, 0.267004, 0.004874, 0.329415},   {8.0 / 255, 0.277018, 0.050344, 0.375715},
     {16.0 / 255, 0.282327, 0.094955, 0.417331},  {24.0 / 255, 0.282884, 0.135920, 0.453427},
     {32.0 / 255, 0.278826, 0.175490, 0.483397},  {40.0 / 255, 0.270595, 0.214069, 0.507052},
@@ -39,13 +41,35 @@ const std::vector<std::array<double, 4>> kViridisStops = {
     {224.0 / 255, 0.678489, 0.863742, 0.189503}, {232.0 / 255, 0.762373, 0.876424, 0.137064},
     {240.0 / 255, 0.845561, 0.887322, 0.099702}, {248.0 / 255, 0.926106, 0.897330, 0.104071},
     {255.0 / 255, 0.993248, 0.906157, 0.143936},
+}};
+
+/// The frame colours of each map: the rule and the measured contrast ratios are in
+/// particles/render.hpp (FramePalette), and tests/render/render_values_test.cpp recomputes them.
+constexpr FramePalette kHeatPalette{
+    .background = {152, 152, 152, 255},
+    .letterbox = {0, 0, 0, 255},
+    .outline = {0, 0, 0, 255},
+    .line = {20, 20, 20, 255},
+    .grid = {64, 64, 64, 255},
+    .contact = {0, 0, 0, 255},
+    .attractor = {110, 0, 110, 255},
+};
+constexpr FramePalette kViridisPalette{
+    .background = {120, 120, 120, 255},
+    .letterbox = {0, 0, 0, 255},
+    .outline = {255, 255, 255, 255},
+    .line = {16, 16, 16, 255},
+    .grid = {40, 40, 40, 255},
+    .contact = {255, 255, 255, 255},
+    .attractor = {255, 200, 255, 255},
 };
 
 std::uint8_t toByte(double v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); }
 
 } // namespace
 
-Colormap::Colormap(std::string name, const std::vector<std::array<double, 4>>& stops) : m_name(std::move(name)) {
+Colormap::Colormap(std::string name, const std::vector<std::array<double, 4>>& stops, const FramePalette& palette)
+    : m_name(std::move(name)), m_palette(palette) {
     for (int i = 0; i < kSamples; ++i) {
         const double t = static_cast<double>(i) / (kSamples - 1);
         std::size_t k = 1;
@@ -59,8 +83,8 @@ Colormap::Colormap(std::string name, const std::vector<std::array<double, 4>>& s
 }
 
 const Colormap& Colormap::byName(std::string_view name) {
-    static const Colormap heat("heat", kHeatStops);
-    static const Colormap viridis("viridis", kViridisStops);
+    static const Colormap heat("heat", {kHeatStops.begin(), kHeatStops.end()}, kHeatPalette);
+    static const Colormap viridis("viridis", {kViridisStops.begin(), kViridisStops.end()}, kViridisPalette);
     if (name == "heat") return heat;
     if (name == "viridis") return viridis;
     throw ConfigError("colour map '" + std::string(name) + "': unknown (heat, viridis)");

@@ -33,7 +33,8 @@ int clampedCell(double v, double inv_cell, int n) {
 } // namespace
 
 void computeSprites(const Snapshot& snapshot, const std::vector<double>& radius, const FrameMapping& mapping,
-                    const Colormap& colormap, double max_speed, std::vector<DiskSprite>& out) {
+                    const Colormap& colormap, double max_speed, std::vector<DiskSprite>& out,
+                    const std::vector<std::uint32_t>& colours) {
     const std::size_t n = radius.size();
     out.resize(n);
     const double inv_max = 1.0 / max_speed;
@@ -46,10 +47,15 @@ void computeSprites(const Snapshot& snapshot, const std::vector<double>& radius,
         const double x = mapping.pixelX(p[2 * i]), y = mapping.pixelY(p[2 * i + 1]);
         const double r = std::max(radius[i] * mapping.scale, kMinDiskRadiusPx);
         if (!std::isfinite(x + y) || !(x + r > 0.0 && x - r < w && y + r > 0.0 && y - r < h)) continue; // culled
-        // sqrt(x² + y²), not std::hypot: the speeds are far from overflow and hypot is ~10× slower.
-        const double speed = std::sqrt(v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1]);
-        out[kept++] = DiskSprite{static_cast<float>(x), static_cast<float>(y), static_cast<float>(r),
-                                 packColour(lut[Colormap::sampleIndex(speed * inv_max)])};
+        std::uint32_t colour;
+        if (colours.empty()) {
+            // sqrt(x² + y²), not std::hypot: the speeds are far from overflow and hypot is ~10× slower.
+            const double speed = std::sqrt(v[2 * i] * v[2 * i] + v[2 * i + 1] * v[2 * i + 1]);
+            colour = packColour(lut[Colormap::sampleIndex(speed * inv_max)]);
+        } else {
+            colour = colours[i];
+        }
+        out[kept++] = DiskSprite{static_cast<float>(x), static_cast<float>(y), static_cast<float>(r), colour};
     }
     out.resize(kept);
 }

@@ -39,9 +39,12 @@ inline std::uint32_t packColour(Rgba8 c) {
            static_cast<std::uint32_t>(c.a) << 24;
 }
 
-/// Sprites of the disks that reach into the frame, in id order; the others are culled.
+/// Sprites of the disks that reach into the frame, in id order; the others are culled. Each has
+/// the map's colour for its speed on [0, max_speed], or, when `colours` is not empty, its entry
+/// there (packColour(), one per disk, id order: ColorBy::Group, Id, Force).
 void computeSprites(const Snapshot& snapshot, const std::vector<double>& radius, const FrameMapping& mapping,
-                    const Colormap& colormap, double max_speed, std::vector<DiskSprite>& out);
+                    const Colormap& colormap, double max_speed, std::vector<DiskSprite>& out,
+                    const std::vector<std::uint32_t>& colours = {});
 
 /// Reorders `in` by screen tile (see the file comment) into `out`; sprites with a radius above
 /// `max_radius` go to `big` instead, in id order.

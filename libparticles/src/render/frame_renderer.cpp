@@ -9,7 +9,8 @@
 //             scissored to the world), contact / attractor lines — then glReadPixels. Window y
 //             is the image row (row 0 at the top): world y is flipped on the CPU, so the
 //             read-back rows are already in image order, with no flip anywhere.
-//   legend    CPU: colour bar and time, into the read-back image (render/legend.hpp).
+//   legend    CPU: colour scale and time, into the read-back image, outside the world where a
+//             letterbox band has room (render/legend.hpp).
 //
 // State that makes llvmpipe slow, and what is done about it (measured with perf/render_bench;
 // README, "particles render"):
@@ -209,6 +210,13 @@ public:
             throw;
         }
         chooseMethod();
+        makeStaticColours();
+        if (m_options.legend) {
+            int groups = 0;
+            for (std::uint32_t g : m_subject.group) groups = std::max(groups, static_cast<int>(g) + 1);
+            m_legend = legendContent(m_options, m_subject.radius.size(), groups);
+            m_legend_layout = layoutLegend(m_mapping, m_legend);
+        }
         if (m_options.grid) makeGridLines();
         m_line_begin = m_static_lines.size();
         const double line_width = m_options.line_width > 0.0 ? m_options.line_width : autoLineWidth(options.width, options.height);
@@ -225,12 +233,21 @@ public:
         tearDown();
     }
 
-    void render(const Snapshot& snapshot, Image& out) override {
+    using FrameRenderer::render;
+    void render(const Snapshot& snapshot, Image& out, const std::vector<double>& force) override {
         const std::size_t n = m_subject.radius.size();
         if (snapshot.position.size() != 2 * n || snapshot.velocity.size() != 2 * n)
             throw ConfigError("render: the snapshot holds " + std::to_string(snapshot.position.size() / 2) +
                               " particles, the renderer was made for " + std::to_string(n));
+        if (m_options.color_by == ColorBy::Force && force.size() != n)
+            throw ConfigError("render: color_by = force needs one force per disk, got " + std::to_string(force.size()) +
+                              " for " + std::to_string(n));
         const auto t0 = std::chrono::steady_clock::now();
+        if (m_options.color_by == ColorBy::Force) {
+            const double inv_max = 1.0 / m_options.max_force;
+            const auto& lut = m_colormap.samples();
+            for (std::size_t i = 0; i < n; ++i) m_colours[i] = packColour(lut[Colormap::sampleIndex(force[i] * inv_max)]);
+        }
         prepare(snapshot);
         const auto t1 = std::chrono::steady_clock::now();
         out.resize(m_options.width, m_options.height);
@@ -240,7 +257,7 @@ public:
             draw(out);
         }
         const auto t2 = std::chrono::steady_clock::now();
-        if (m_options.legend) drawLegend(out, m_colormap, m_options.max_speed, snapshot.time);
+        if (m_options.legend) drawLegend(out, m_colormap, m_legend, m_legend_layout, snapshot.time);
         const auto t3 = std::chrono::steady_clock::now();
         m_times = RenderTimes{seconds(t0, t1), seconds(t1, t2), seconds(t2, t3)};
     }
@@ -329,9 +346,10 @@ private:
             m_gl.Uniform4f(m_gl.GetUniformLocation(p, name), c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, c.a / 255.0f);
         };
         m_gl.Uniform2f(m_gl.GetUniformLocation(p, "u_to_ndc"), 2.0f / m_options.width, 2.0f / m_options.height);
-        colour("u_outline", kOutlineColour);
-        colour("u_background", kBackgroundColour);
-        colour("u_letterbox", kLetterboxColour);
+        const FramePalette& palette = m_colormap.palette();
+        colour("u_outline", palette.outline);
+        colour("u_background", palette.background);
+        colour("u_letterbox", palette.letterbox);
     }
 
     void setUp() {
@@ -456,6 +474,29 @@ private:
                               " disks are more than this OpenGL's texture buffers hold (" + std::to_string(m_max_texels) + ")");
     }
 
+    /// The colour of each disk when it does not change from frame to frame (group, id); the
+    /// force colours' table, refilled by render().
+    void makeStaticColours() {
+        const std::size_t n = m_subject.radius.size();
+        switch (m_options.color_by) {
+        case ColorBy::Speed: break;
+        case ColorBy::Force: m_colours.assign(n, 0u); break;
+        case ColorBy::Id:
+            m_colours.resize(n);
+            for (std::size_t i = 0; i < n; ++i)
+                m_colours[i] = packColour(m_colormap.at(n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.0));
+            break;
+        case ColorBy::Group: {
+            std::uint32_t groups = 0;
+            for (std::uint32_t g : m_subject.group) groups = std::max(groups, g + 1);
+            m_colours.resize(n);
+            for (std::size_t i = 0; i < n; ++i)
+                m_colours[i] = packColour(m_colormap.at(groups > 1 ? static_cast<double>(m_subject.group[i]) / (groups - 1) : 0.0));
+            break;
+        }
+        }
+    }
+
     void makeGridLines() {
         const GridGeometry g = GridGeometry::ofEngine(m_subject.world_size, m_subject.radius);
         const auto& m = m_mapping;
@@ -477,7 +518,7 @@ private:
     // --- one frame ---------------------------------------------------------------------------
 
     void prepare(const Snapshot& snapshot) {
-        computeSprites(snapshot, m_subject.radius, m_mapping, m_colormap, m_options.max_speed, m_sprites);
+        computeSprites(snapshot, m_subject.radius, m_mapping, m_colormap, m_options.max_speed, m_sprites, m_colours);
         if (m_method == DiskMethod::Points)
             sortByTile(m_sprites, m_options.width, m_options.height, m_max_point_radius, m_sorted, m_big, m_scratch);
         else
@@ -546,11 +587,11 @@ private:
         gl.Viewport(0, 0, m_options.width, m_options.height);
         if (m_method == DiskMethod::Points) {
             auto clear = [&](Rgba8 c) { gl.ClearColor(c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, 1.0f); };
-            clear(kLetterboxColour);
+            clear(m_colormap.palette().letterbox);
             gl.Clear(GL_COLOR_BUFFER_BIT);
             gl.Enable(GL_SCISSOR_TEST);
             gl.Scissor(m_mapping.x0, m_mapping.y0, m_mapping.x1 - m_mapping.x0, m_mapping.y1 - m_mapping.y0);
-            clear(kBackgroundColour);
+            clear(m_colormap.palette().background);
             gl.Clear(GL_COLOR_BUFFER_BIT);
             gl.Disable(GL_SCISSOR_TEST);
             if (!m_sorted.empty()) {
@@ -592,10 +633,10 @@ private:
                 std::size_t begin, end;
                 Rgba8 colour;
                 GLenum mode;
-            } groups[] = {{0, m_line_begin, kGridColour, GL_LINES},
-                          {m_line_begin, m_contact_begin, kLineColour, GL_TRIANGLES},
-                          {m_contact_begin, m_attractor_begin, kContactColour, GL_LINES},
-                          {m_attractor_begin, m_lines.size(), kAttractorColour, GL_LINES}};
+            } groups[] = {{0, m_line_begin, m_colormap.palette().grid, GL_LINES},
+                          {m_line_begin, m_contact_begin, m_colormap.palette().line, GL_TRIANGLES},
+                          {m_contact_begin, m_attractor_begin, m_colormap.palette().contact, GL_LINES},
+                          {m_attractor_begin, m_lines.size(), m_colormap.palette().attractor, GL_LINES}};
             for (const auto& g : groups) {
                 if (g.end <= g.begin) continue;
                 colour(lines, "u_colour", g.colour);
@@ -637,6 +678,10 @@ private:
     std::vector<std::uint32_t> m_scratch;
     BinnedDisks m_binned;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> m_pairs;
+    /// Per disk, id order: its colour (packColour) unless colours follow speed (then empty).
+    std::vector<std::uint32_t> m_colours;
+    LegendContent m_legend;
+    LegendLayout m_legend_layout;
     /// Made at creation: grid lines [0, m_line_begin), then the subject's line triangles.
     std::vector<Vertex2> m_static_lines, m_lines;
     std::size_t m_line_begin = 0, m_contact_begin = 0, m_attractor_begin = 0;
@@ -651,6 +696,11 @@ std::unique_ptr<FrameRenderer> FrameRenderer::create(const RenderOptions& option
                           std::to_string(options.height));
     if (!std::isfinite(options.max_speed) || options.max_speed <= 0.0)
         throw ConfigError("render: max_speed must be a number > 0");
+    if (!std::isfinite(options.max_force) || options.max_force <= 0.0)
+        throw ConfigError("render: max_force must be a number > 0");
+    if (options.color_by == ColorBy::Group && subject.group.size() != subject.radius.size())
+        throw ConfigError("render: color_by = group needs the group of every disk, got " + std::to_string(subject.group.size()) +
+                          " for " + std::to_string(subject.radius.size()));
     static_cast<void>(Colormap::byName(options.colormap)); // throws for an unknown name
     for (double r : subject.radius)
         if (!std::isfinite(r) || r < 0.0) throw ConfigError("render: every radius must be a finite number >= 0");

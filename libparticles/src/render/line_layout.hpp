@@ -5,7 +5,7 @@
 /// A line is a band `width` pixels wide around its segment, with square ends (the segment is
 /// extended by half the width at each end, so two walls meeting at a corner close it): two
 /// triangles per line. The GPU fills the pixels whose centre lies inside, with no blending or
-/// anti-aliasing, so the colour is kLineColour exactly, as a disk's colour is its map entry.
+/// anti-aliasing, so the colour is the palette's line colour exactly, as a disk's colour is its map entry.
 ///
 /// Clipping to the world, in three steps:
 ///   1. the segment is clipped to the world rectangle [0, W] × [0, H] (Liang–Barsky, in world

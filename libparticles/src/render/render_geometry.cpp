@@ -1,5 +1,6 @@
 // The plain-value parts of particles/render.hpp: frame mapping, images, the engine's grid
-// geometry, the scene's walls as lines, the automatic speed scale and line width, method names.
+// geometry, the scene's walls as lines, the automatic colour scale and its window, the line width,
+// method and color_by names, each disk's group.
 
 #include <algorithm>
 #include <cmath>
@@ -100,23 +101,85 @@ std::vector<std::array<double, 4>> wallLines(const Scene& scene) {
     return lines;
 }
 
-void SpeedScale::add(const Snapshot& snapshot) {
-    const std::size_t n = snapshot.velocity.size() / 2;
-    if (n == 0) return;
-    std::vector<double> speed(n);
-    for (std::size_t i = 0; i < n; ++i) speed[i] = std::hypot(snapshot.velocity[2 * i], snapshot.velocity[2 * i + 1]);
-    const auto top = std::max_element(speed.begin(), speed.end());
+void AutoScale::add(const std::vector<double>& values) {
+    if (values.empty()) return;
+    std::vector<double> v = values;
+    const auto top = std::max_element(v.begin(), v.end());
     m_max = std::max(m_max, *top);
-    const auto k = static_cast<std::ptrdiff_t>(std::floor(0.99 * static_cast<double>(n - 1)));
-    std::nth_element(speed.begin(), speed.begin() + k, speed.end());
-    m_p99 = std::max(m_p99, speed[static_cast<std::size_t>(k)]);
+    const auto k = static_cast<std::ptrdiff_t>(std::floor(0.99 * static_cast<double>(v.size() - 1)));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    m_p99 = std::max(m_p99, v[static_cast<std::size_t>(k)]);
     ++m_frames;
 }
 
-double SpeedScale::value() const {
+void AutoScale::addSpeeds(const Snapshot& snapshot) {
+    const std::size_t n = snapshot.velocity.size() / 2;
+    std::vector<double> speed(n);
+    for (std::size_t i = 0; i < n; ++i) speed[i] = std::hypot(snapshot.velocity[2 * i], snapshot.velocity[2 * i + 1]);
+    add(speed);
+}
+
+double AutoScale::value() const {
     const double v = m_p99 > 0.0 ? m_p99 : m_max;
     if (!(v > 0.0) || !std::isfinite(v)) return 1.0;
     return niceCeil(v);
+}
+
+std::size_t scaleWindowFrames(const std::vector<double>& times) {
+    if (times.empty()) return 0;
+    const double t0 = times.front(), t1 = times.back();
+    // A relative tolerance, so that a frame exactly at the window's end is in it whether its time
+    // was computed as step · dt (simulating) or read from a file (written as the same product).
+    const double end = t0 + (t1 - t0) * kAutoScaleFraction;
+    const double tolerance = 1e-9 * std::max({std::abs(t0), std::abs(t1), 1e-300});
+    std::size_t n = 0;
+    while (n < times.size() && times[n] <= end + tolerance) ++n;
+    return std::min(times.size(), std::max(n, kAutoScaleMinFrames));
+}
+
+const char* toString(ColorBy by) {
+    switch (by) {
+    case ColorBy::Speed: return "speed";
+    case ColorBy::Group: return "group";
+    case ColorBy::Id: return "id";
+    case ColorBy::Force: return "force";
+    }
+    return "?";
+}
+
+ColorBy colorByFromString(std::string_view name, std::string_view what) {
+    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force})
+        if (name == toString(by)) return by;
+    throw ConfigError(std::string(what) + " " + std::string(name) + ": expected speed, group, id or force");
+}
+
+std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles) {
+    // The sizes as spawnParticles() makes them (libparticles/src/core/spawn.cpp): `count` disks
+    // per group, a list's positions; a file group's count is what its file holds.
+    std::vector<std::int64_t> sizes;
+    std::int64_t known = 0;
+    int unknown = -1;
+    for (std::size_t k = 0; k < scene.groups.size(); ++k) {
+        const ParticleGroup& g = scene.groups[k];
+        const std::int64_t n = g.spawn == SpawnKind::List ? static_cast<std::int64_t>(g.positions.size()) : g.count;
+        if (g.spawn == SpawnKind::File && n <= 0) {
+            if (unknown >= 0)
+                throw ConfigError("color_by = \"group\": particles[" + std::to_string(unknown) + "] and particles[" +
+                                  std::to_string(k) + "] read their disks from files without a count; give each a count");
+            unknown = static_cast<int>(k);
+        }
+        sizes.push_back(std::max<std::int64_t>(n, 0));
+        known += std::max<std::int64_t>(n, 0);
+    }
+    const auto total = static_cast<std::int64_t>(particles);
+    if (unknown >= 0 && known <= total) sizes[static_cast<std::size_t>(unknown)] = total - known;
+    else if (known != total || scene.groups.empty())
+        throw ConfigError("color_by = \"group\": the scene's groups hold " + std::to_string(known) + " disks, the frames " +
+                          std::to_string(total) + " (the groups are not those of this run)");
+    std::vector<std::uint32_t> group;
+    group.reserve(particles);
+    for (std::size_t k = 0; k < sizes.size(); ++k) group.insert(group.end(), static_cast<std::size_t>(sizes[k]), static_cast<std::uint32_t>(k));
+    return group;
 }
 
 double niceCeil(double value) {

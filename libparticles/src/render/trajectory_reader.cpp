@@ -12,8 +12,11 @@
 //   /particles/<group>/radius  [N], or a group whose value is [F, N] (its first frame is used)
 //   /particles/<group>/box     edges [2] as a dataset or an attribute
 //   /parameters/scene          optional: the resolved scene of `particles run`
-// <group> is "all" when present, else the first group under /particles in name order.
+// <group> is "all" when present, else the first group under /particles in name order. In our own
+// files only the first /particles/all@frames rows are frames. A file that `particles run` is still
+// writing reads as its last flush left it (detail::readWhileWritten tries again mid-flush).
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -72,8 +75,15 @@ public:
         const auto dims = detail::dimensions(m_context, m_position.get(), group + "/position/value");
         if (dims.size() != 3 || dims[2] != 2)
             m_context.invalid("'" + group + "/position/value' is not [frames, N, 2] (particles is 2D)");
-        if (dims[0] == 0) m_context.invalid("'" + group + "/position/value' has no frames");
         m_frames = static_cast<std::int64_t>(dims[0]);
+        // Our own files count their complete frames (rows past it: a frame being written, or cut
+        // short by a kill); another writer's file has no count.
+        if (group == detail::kFrameCountGroup) {
+            const std::int64_t committed = detail::committedFrames(m_context, f);
+            if (committed >= 0) m_frames = std::min(m_frames, committed);
+            m_frames_counted = committed >= 0;
+        }
+        if (m_frames == 0) m_context.invalid("'" + group + "/position/value' has no frames");
         m_count = static_cast<std::size_t>(dims[1]);
 
         m_steps = readSeries<std::int64_t>(group + "/position/step", H5T_NATIVE_INT64);
@@ -82,7 +92,8 @@ public:
         if (detail::objectKind(f, group + "/velocity/value") == H5I_DATASET) {
             Dataset velocity = openDataset(m_context, f, group + "/velocity/value");
             const auto vdims = detail::dimensions(m_context, velocity.get(), group + "/velocity/value");
-            if (vdims.size() == 3 && vdims[0] == dims[0] && vdims[1] == dims[1] && vdims[2] == 2) m_velocity = std::move(velocity);
+            if (vdims.size() == 3 && vdims[0] >= static_cast<hsize_t>(m_frames) && vdims[1] == dims[1] && vdims[2] == 2)
+                m_velocity = std::move(velocity);
         }
 
         const std::string radius = group + "/radius";
@@ -117,6 +128,10 @@ public:
         }
         if (!(m_box[0] > 0.0 && m_box[1] > 0.0) && m_scene.empty())
             m_context.invalid("no box edges in '" + box + "': the world's size is unknown");
+        // The last frame, read once now: a file being written fails here, where open() tries again,
+        // rather than in the middle of a render.
+        Snapshot probe;
+        readOnce(m_frames - 1, probe);
     }
 
     std::int64_t frameCount() const override { return m_frames; }
@@ -131,6 +146,11 @@ public:
     void read(std::int64_t frame, Snapshot& out) const override {
         if (frame < 0 || frame >= m_frames)
             throw IoError("'" + m_context.path() + "': no frame " + std::to_string(frame) + " (it has " + std::to_string(m_frames) + ")");
+        detail::readWhileWritten(m_context.path(), [&] { readOnce(frame, out); });
+    }
+
+private:
+    void readOnce(std::int64_t frame, Snapshot& out) const {
         detail::ErrorPrintingOff quiet;
         out.step = step(frame);
         out.time = time(frame);
@@ -140,7 +160,6 @@ public:
         else out.velocity.assign(2 * m_count, 0.0);
     }
 
-private:
     /// A per-frame series [F], or a scalar H5MD "fixed interval" (value k · interval).
     template <class T>
     std::vector<T> readSeries(const std::string& path, hid_t type) const {
@@ -150,6 +169,8 @@ private:
             values.resize(static_cast<std::size_t>(m_frames));
             for (std::size_t k = 0; k < values.size(); ++k) values[k] = static_cast<T>(k) * interval;
         }
+        if (values.size() > static_cast<std::size_t>(m_frames) && m_frames_counted)
+            values.resize(static_cast<std::size_t>(m_frames)); // rows past the count of complete frames
         if (values.size() != static_cast<std::size_t>(m_frames))
             m_context.invalid("'" + path + "' holds " + std::to_string(values.size()) + " values for " +
                               std::to_string(m_frames) + " frames");
@@ -174,6 +195,7 @@ private:
     File m_file;
     Dataset m_position, m_velocity;
     std::int64_t m_frames = 0;
+    bool m_frames_counted = false; ///< the file has /particles/all@frames (ours)
     std::size_t m_count = 0;
     std::vector<std::int64_t> m_steps;
     std::vector<double> m_times;
@@ -185,7 +207,8 @@ private:
 } // namespace
 
 std::unique_ptr<TrajectoryReader> TrajectoryReader::open(const std::string& path) {
-    return std::make_unique<H5mdTrajectoryReader>(path);
+    // A trajectory that `particles run` is writing may be caught in the middle of a flush.
+    return detail::readWhileWritten(path, [&] { return std::make_unique<H5mdTrajectoryReader>(path); });
 }
 
 } // namespace particles

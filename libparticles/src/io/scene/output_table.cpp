@@ -1,10 +1,12 @@
-// [output]: the H5MD trajectory and its frame interval.
+// [output]: the H5MD trajectory, its frame interval, and how its frames are stored.
 #include "io/scene/scene_tables.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"trajectory", "every"};
+constexpr std::string_view kKeys[] = {"trajectory", "every", "compression", "precision"};
+constexpr std::string_view kCompressionNames[] = {"none", "deflate"};
+constexpr std::string_view kPrecisionNames[] = {"float64", "float32"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "output");
@@ -14,12 +16,22 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         scene.output.trajectory = in.string(*n, t.path("trajectory"));
     if (const toml::node* n = t.get("every"))
         scene.output.every = in.integer(*n, t.path("every"), 1);
+    if (const toml::node* n = t.get("compression"))
+        scene.output.compression = in.choice(*n, t.path("compression"), kCompressionNames) == "deflate"
+                                       ? OutputSettings::Compression::Deflate
+                                       : OutputSettings::Compression::None;
+    if (const toml::node* n = t.get("precision"))
+        scene.output.precision = in.choice(*n, t.path("precision"), kPrecisionNames) == "float32"
+                                     ? OutputSettings::Storage::Float32
+                                     : OutputSettings::Storage::Float64;
 }
 
 void write(TomlWriter& out, const Scene& scene) {
     out.header("output");
     out.string("trajectory", scene.output.trajectory);
     out.integer("every", scene.output.every);
+    out.string("compression", kCompressionNames[scene.output.compression == OutputSettings::Compression::Deflate ? 1 : 0]);
+    out.string("precision", kPrecisionNames[scene.output.precision == OutputSettings::Storage::Float32 ? 1 : 0]);
 }
 
 } // namespace

@@ -12,17 +12,18 @@ namespace {
 
 /// Every key a group may hold under some spawn kind.
 constexpr std::string_view kGroupKeys[] = {
-    "spawn", "count", "radius", "density", "region", "velocity",
+    "spawn", "count", "radius", "density", "region", "velocity", "velocity_spread", "temperature",
     "spacing", "seed", "positions", "velocities", "radii", "file"};
 
 /// The keys that belong to each spawn kind.
-constexpr std::string_view kLatticeKeys[] = {"spawn", "count",    "radius",  "density",
-                                             "region", "velocity", "spacing", "seed"};
-constexpr std::string_view kRandomKeys[] = {"spawn",  "count",    "radius", "density",
-                                            "region", "velocity", "seed"};
-constexpr std::string_view kListKeys[] = {"spawn",     "count",      "positions",
-                                          "velocities", "radii",      "radius",
-                                          "density",   "velocity",   "seed"};
+constexpr std::string_view kLatticeKeys[] = {"spawn",           "count",       "radius",  "density",
+                                             "region",          "velocity",    "spacing", "seed",
+                                             "velocity_spread", "temperature"};
+constexpr std::string_view kRandomKeys[] = {"spawn",    "count",           "radius",     "density", "region",
+                                            "velocity", "velocity_spread", "temperature", "seed"};
+constexpr std::string_view kListKeys[] = {"spawn",     "count",      "positions",       "velocities",
+                                          "radii",     "radius",     "density",         "velocity",
+                                          "seed",      "velocity_spread", "temperature"};
 // radius, density, velocity: the fallbacks for what a file lacks (another writer's H5MD file
 // need not store radii, masses or velocities).
 constexpr std::string_view kFileKeys[] = {"spawn",   "count",    "file", "radius",
@@ -153,6 +154,14 @@ ParticleGroup readGroup(const TableReader& in, const TableRef& t, const Scene& s
     if (const toml::node* n = t.get("density")) g.density = in.positive(*n, t.path("density"));
     if (const toml::node* n = t.get("velocity"))
         g.velocity = in.numbers<2>(*n, t.path("velocity"), "an array of 2 numbers");
+    // Random velocities: one of the two keys, a σ of the Gaussian per component or a temperature.
+    const toml::node* spread = t.get("velocity_spread");
+    const toml::node* temperature = t.get("temperature");
+    if (spread != nullptr && temperature != nullptr)
+        in.fail(temperature, t.path("temperature"),
+                "give velocity_spread (m/s) or temperature (J), not both: both set the random part of the velocity");
+    if (spread != nullptr) g.velocity_spread = in.nonNegative(*spread, t.path("velocity_spread"));
+    if (temperature != nullptr) g.temperature = in.nonNegative(*temperature, t.path("temperature"));
     if (const toml::node* n = t.get("spacing")) g.spacing = in.positive(*n, t.path("spacing"));
     if (const toml::node* n = t.get("seed"))
         g.seed = static_cast<std::uint64_t>(in.integer(*n, t.path("seed"), 0));
@@ -233,6 +242,11 @@ void writeGroup(TomlWriter& out, const Scene& scene, std::size_t i) {
     else out.raw("radius", TomlWriter::tuple(std::array<double, 2>{g.radius_min, g.radius_max}));
     out.real("density", g.density);
     out.raw("velocity", TomlWriter::tuple(g.velocity));
+    // One of the two: temperature when it is used, else the spread (0: none).
+    if (g.spawn != SpawnKind::File) {
+        if (g.temperature > 0.0) out.real("temperature", g.temperature);
+        else out.real("velocity_spread", g.velocity_spread);
+    }
     if (g.seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
         throw ConfigError("particles[" + std::to_string(i) + "].seed: " + std::to_string(g.seed) +
                           " does not fit a TOML integer");

@@ -1,4 +1,5 @@
-// [render]: offline frames (`particles render`): size, interval, colours and overlays.
+// [render]: offline frames (`particles render`): size, interval, colours (map, what they show, the
+// scales' tops) and overlays.
 #include "io/scene/scene_tables.hpp"
 
 #include <algorithm>
@@ -6,9 +7,10 @@
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"width",    "height",    "every",
-                                      "colormap", "max_speed", "overlays"};
+constexpr std::string_view kKeys[] = {"width",     "height",    "every",    "colormap",
+                                      "color_by",  "max_speed", "max_force", "overlays"};
 constexpr std::string_view kColormapNames[] = {"heat", "viridis"};
+constexpr std::string_view kColorByNames[] = {"speed", "group", "id", "force"};
 constexpr std::string_view kOverlayNames[] = {"grid", "outlines", "contacts"};
 
 /// Largest accepted render width or height: Mesa's software rasteriser (OSMesa) caps viewports at
@@ -27,8 +29,12 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
     if (const toml::node* n = t.get("every")) r.every = in.integer(*n, t.path("every"), 1);
     if (const toml::node* n = t.get("colormap"))
         r.colormap = std::string(in.choice(*n, t.path("colormap"), kColormapNames));
+    if (const toml::node* n = t.get("color_by"))
+        r.color_by = std::string(in.choice(*n, t.path("color_by"), kColorByNames));
     if (const toml::node* n = t.get("max_speed"))
         r.max_speed_auto = in.positiveOrAuto(*n, t.path("max_speed"), r.max_speed);
+    if (const toml::node* n = t.get("max_force"))
+        r.max_force_auto = in.positiveOrAuto(*n, t.path("max_force"), r.max_force);
     if (const toml::node* n = t.get("overlays")) {
         const std::string key = t.path("overlays");
         const toml::array& a =
@@ -50,8 +56,11 @@ void write(TomlWriter& out, const Scene& scene) {
     out.integer("height", r.height);
     out.integer("every", r.every);
     out.string("colormap", r.colormap);
+    out.string("color_by", r.color_by);
     if (r.max_speed_auto) out.string("max_speed", "auto");
     else out.real("max_speed", r.max_speed);
+    if (r.max_force_auto) out.string("max_force", "auto");
+    else out.real("max_force", r.max_force);
     out.list("overlays", r.overlays, [](const std::string& s) { return quoteTomlString(s); });
 }
 

@@ -1,11 +1,45 @@
-// [time]: the step, the run length and the floating-point precision.
+// [time]: the step, the run length (a step count or a simulated duration) and the floating-point
+// precision.
 #include "io/scene/scene_tables.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "particles/errors.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"dt", "steps", "precision"};
+constexpr std::string_view kKeys[] = {"dt", "steps", "duration", "precision"};
 constexpr std::string_view kPrecisionNames[] = {"float32", "float64", "mixed"};
+
+/// The run length is `steps` or `duration`, never both. In one file (or in two --set overrides)
+/// both is an error naming where each is. A --set of one over a file that holds the other
+/// replaces it: `--set time.duration=5` (or `sweep --vary time.duration=…`) on a scene written
+/// with `steps` is the user saying which length they mean, as any other --set is.
+void readLength(const TableReader& in, const TableRef& t, TimeSettings& time) {
+    const toml::node* steps = t.get("steps");
+    const toml::node* duration = t.get("duration");
+    if (steps != nullptr && duration != nullptr) {
+        const SourceLocation at_steps = in.locate(steps, t.path("steps"));
+        const SourceLocation at_duration = in.locate(duration, t.path("duration"));
+        const bool steps_set = at_steps.line == 0, duration_set = at_duration.line == 0;
+        if (steps_set == duration_set) {
+            // Report at the later of the two, naming the other.
+            const bool duration_later = duration_set ? true : at_duration.line >= at_steps.line;
+            const SourceLocation& other = duration_later ? at_steps : at_duration;
+            const std::string other_where =
+                other.line > 0 ? "line " + std::to_string(other.line) : other.file;
+            in.fail(duration_later ? duration : steps, duration_later ? t.path("duration") : t.path("steps"),
+                    "give time.steps or time.duration, not both (" + other.key + " is at " + other_where +
+                        "): the run length is a step count or a simulated time");
+        }
+        if (steps_set) duration = nullptr; // the override wins over the file's other key
+        else steps = nullptr;
+    }
+    if (steps != nullptr) time.steps = in.integer(*steps, t.path("steps"), 0);
+    if (duration != nullptr) time.duration = in.nonNegative(*duration, t.path("duration"));
+}
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     TimeSettings& time = scene.time;
@@ -19,7 +53,7 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         time.dt_where = in.locate(n, key);
         time.dt_auto = in.positiveOrAuto(*n, key, time.dt);
     }
-    if (const toml::node* n = t.get("steps")) time.steps = in.integer(*n, t.path("steps"), 0);
+    readLength(in, t, time);
     if (const toml::node* n = t.get("precision")) {
         const std::string_view name = in.choice(*n, t.path("precision"), kPrecisionNames);
         time.precision = name == "float64" ? Precision::Float64
@@ -32,7 +66,9 @@ void write(TomlWriter& out, const Scene& scene) {
     out.header("time");
     if (scene.time.dt_auto) out.string("dt", "auto");
     else out.real("dt", scene.time.dt);
-    out.integer("steps", scene.time.steps);
+    // One of the two, as the file may hold only one: the resolved scene reads back the same.
+    if (scene.time.duration) out.real("duration", *scene.time.duration);
+    else out.integer("steps", scene.time.steps);
     out.string("precision", toString(scene.time.precision));
 }
 
@@ -41,3 +77,17 @@ void write(TomlWriter& out, const Scene& scene) {
 extern const SceneTable kTimeTable{.name = "time", .keys = kKeys, .read = read, .write = write};
 
 } // namespace particles::detail::scene_io
+
+namespace particles {
+
+std::int64_t TimeSettings::stepsFor(double step) const {
+    if (!duration) return steps;
+    if (!(step > 0.0) || !std::isfinite(step)) throw ConfigError("time.duration: the time step must be > 0");
+    const double n = std::ceil(*duration / step - 1e-9);
+    if (!(n <= 4.611686018427387904e18)) // 2^62: far beyond any run, and exact in a double
+        throw ConfigError("time.duration = " + detail::scene_io::num(*duration) + " s: " + detail::scene_io::num(n) +
+                          " steps of dt = " + detail::scene_io::num(step) + " s is too many");
+    return std::max<std::int64_t>(0, static_cast<std::int64_t>(n));
+}
+
+} // namespace particles

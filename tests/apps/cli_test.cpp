@@ -328,6 +328,12 @@ TEST_F(Cli, BadScenesExitTwoNamingFileLineAndKeyAndWriteNothing) {
         {"dt above the stable limit", "dt = \"auto\"", "dt = 0.05", "time.dt", "stable limit", nullptr},
         {"missing spawn file", "count = 100\nradius = 0.5\nspawn = \"hex\"", "spawn = \"file\"\nfile = \"nope.h5\"",
          "particles[0].file", "nope.h5", "[[particles]]"},
+        {"zero-length segment", "[contacts]", "[[segments]]\nfrom = [1.0, 1.0]\nto = [1.0, 1.0]\n[contacts]",
+         "segments[0].to", "zero length", "to = [1.0, 1.0]"},
+        {"nan segment", "[contacts]", "[[segments]]\nfrom = [nan, 1.0]\nto = [9.0, 1.0]\n[contacts]",
+         "segments[0].from[0]", "finite", "from = [nan, 1.0]"},
+        {"segment outside the world", "[contacts]", "[[segments]]\nfrom = [1.0, 1.0]\nto = [80.0, 1.0]\n[contacts]",
+         "segments[0].to", "outside the world", "to = [80.0, 1.0]"},
     };
     for (const BadCase& c : cases) {
         SCOPED_TRACE(c.name);

@@ -354,6 +354,31 @@ TEST_F(RenderCli, TheScenesWallsAreDrawnLiveAndFromATrajectory) {
     expectWalls(readPng(path("sides.png")), false, "--from, no right wall");
 }
 
+TEST_F(RenderCli, SegmentWallsAreDrawnLiveAndFromATrajectory) {
+    // A horizontal segment in empty space at y = 4.6875: its 1 px band is centred on pixel row 40
+    // (48 − 1.6·y = 40.5, the row's centre), from column 3 to 61.
+    const Rgba8 kLineColour = Colormap::byName("heat").palette().line;
+    const Rgba8 kBackgroundColour = Colormap::byName("heat").palette().background;
+    std::ofstream(m_dir / "segment.toml") << kScene << "\n[[segments]]\nfrom = [2.0, 4.6875]\nto = [38.0, 4.6875]\n";
+    auto expectSegment = [&](const Image& image, const std::string& what) {
+        for (int x : {8, 32, 56}) EXPECT_EQ(image.at(x, 40), kLineColour) << what << ": on the segment at column " << x;
+        EXPECT_EQ(image.at(32, 36), kBackgroundColour) << what << ": above it";
+        EXPECT_EQ(image.at(32, 44), kBackgroundColour) << what << ": below it";
+    };
+    const Result live = run("render segment.toml --still live.png --at 0 --threads 1");
+    ASSERT_EQ(live.status, 0) << live.all();
+    expectSegment(readPng(path("live.png")), "simulated");
+    const Result without = run("render scene.toml --still without.png --at 0 --threads 1");
+    ASSERT_EQ(without.status, 0) << without.all();
+    EXPECT_EQ(readPng(path("without.png")).at(32, 40), kBackgroundColour) << "no segment, no line";
+    const Result run_result = run("run segment.toml -o traj.h5 --every 10 -q --threads 1");
+    ASSERT_EQ(run_result.status, 0) << run_result.all();
+    const Result replay = run("render --from traj.h5 --still replay.png --at 0");
+    ASSERT_EQ(replay.status, 0) << replay.all();
+    expectSegment(readPng(path("replay.png")), "--from");
+    EXPECT_EQ(readBytes(path("live.png")), readBytes(path("replay.png")));
+}
+
 TEST_F(RenderCli, CtrlCFinishesTheVideoWithTheFramesSoFar) {
     if (::access("/usr/bin/ffprobe", X_OK) != 0 || ::access("/usr/bin/timeout", X_OK) != 0) GTEST_SKIP() << "no ffprobe/timeout";
     // 4,000 disks, 201 frames: far longer than the 3 s before SIGINT, sent to `particles` only

@@ -14,52 +14,6 @@ scenes=$root/perf/scenes
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-# The determinism test's scene (tests/core/determinism_test.cpp, denseScene): two hex blocks
-# thrown at each other, a random cloud falling on them, walls, gravity, drag and an attractor.
-cat > "$tmp/determinism.toml" <<'TOML'
-[world]
-size = [160.0, 120.0]
-[time]
-dt = "auto"
-[[particles]]
-count = 1900
-radius = [0.5, 0.8]
-density = 1.0
-spawn = "hex"
-spacing = 1.45
-region = [0.0, 0.0, 80.0, 60.0]
-velocity = [10.0, 0.0]
-seed = 7
-[[particles]]
-count = 1900
-radius = [0.5, 0.8]
-spawn = "hex"
-spacing = 1.45
-region = [80.0, 0.0, 160.0, 60.0]
-velocity = [-10.0, 0.0]
-seed = 8
-[[particles]]
-count = 700
-radius = [0.5, 0.8]
-spawn = "random"
-region = [0.0, 57.0, 160.0, 120.0]
-velocity = [0.0, -15.0]
-seed = 3
-[gravity]
-acceleration = [0.0, -9.81]
-[contacts]
-stiffness = 1e4
-damping = 2.0
-[walls]
-stiffness = 2e4
-damping = 2.0
-[drag]
-coefficient = 0.05
-[attractor]
-path = [[0.0, 20.0, 40.0], [0.15, 140.0, 60.0]]
-radius = 25.0
-strength = 20.0
-TOML
 
 run() { # scene variant steps backends threads [--set ...]; serial runs at 1 thread only
   local scene=$1 variant=$2 steps=$3 backends=$4 threads=$5 backend
@@ -74,14 +28,14 @@ run() { # scene variant steps backends threads [--set ...]; serial runs at 1 thr
 all=serial,tbb,openmp
 for p in float32 mixed float64; do
   run "$scenes/dense_pile.toml" "$p" 300 "$all" 1,2 --set time.precision=$p
-  run "$tmp/determinism.toml" "$p" 400 "$all" 1,2 --set time.precision=$p
+  run "$scenes/determinism.toml" "$p" 400 "$all" 1,2 --set time.precision=$p
 done
 run "$scenes/uneven_pile.toml" float32 300 "$all" 1,2
 run "$scenes/gravity_only.toml" float32 20 tbb,openmp 1,2
 run "$root/apps/scenes/default.toml" float32 3000 "$all" 1,2
 
 # The numerics variants (particles accuracy's), each in the precisions it runs in.
-d=$tmp/determinism.toml
+d=$scenes/determinism.toml
 for p in float32 float64; do
   run "$d" "$p/absolute" 400 serial,tbb 2 --set time.precision=$p --set numerics.state=absolute
 done

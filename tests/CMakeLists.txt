@@ -23,7 +23,8 @@ add_executable(core_tests
 )
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(core_tests PRIVATE particles::core GTest::gtest GTest::gmock)
-target_compile_definitions(core_tests PRIVATE PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(core_tests PRIVATE PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 
 add_executable(h5md_tests

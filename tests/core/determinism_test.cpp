@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,63 +23,19 @@
 namespace particles::test {
 namespace {
 
-/// 4500 disks (two chunks of 4096), radii 0.5–0.8: two hex blocks thrown at each other and a
-/// random cloud falling onto them, so contacts open and close all through the run.
+/// perf/scenes/determinism.toml (4500 disks in two chunks of 4096, blocks thrown at each other, a
+/// falling cloud, walls, gravity, drag and an attractor) in the given precision. The same file is
+/// perf/hash_matrix.sh's, so the benchmark hashes and these tests are of one scene.
 std::string denseScene(const char* precision) {
-    return std::string(R"(
-[world]
-size = [160.0, 120.0]
-
-[time]
-dt = "auto"
-precision = ")") + precision + R"("
-
-[[particles]]
-count = 1900
-radius = [0.5, 0.8]
-density = 1.0
-spawn = "hex"
-spacing = 1.45
-region = [0.0, 0.0, 80.0, 60.0]
-velocity = [10.0, 0.0]
-seed = 7
-
-[[particles]]
-count = 1900
-radius = [0.5, 0.8]
-spawn = "hex"
-spacing = 1.45
-region = [80.0, 0.0, 160.0, 60.0]
-velocity = [-10.0, 0.0]
-seed = 8
-
-[[particles]]
-count = 700
-radius = [0.5, 0.8]
-spawn = "random"
-region = [0.0, 57.0, 160.0, 120.0]
-velocity = [0.0, -15.0]
-seed = 3
-
-[gravity]
-acceleration = [0.0, -9.81]
-
-[contacts]
-stiffness = 1e4
-damping = 2.0
-
-[walls]
-stiffness = 2e4
-damping = 2.0
-
-[drag]
-coefficient = 0.05
-
-[attractor]
-path = [[0.0, 20.0, 40.0], [0.15, 140.0, 60.0]]
-radius = 25.0
-strength = 20.0
-)";
+    std::ifstream in(PARTICLES_SOURCE_DIR "/perf/scenes/determinism.toml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string toml = text.str();
+    const std::string line = "precision = \"float32\"";
+    const std::size_t at = toml.find(line);
+    if (at == std::string::npos) ADD_FAILURE() << "perf/scenes/determinism.toml: no " << line;
+    else toml.replace(at, line.size(), "precision = \"" + std::string(precision) + "\"");
+    return toml;
 }
 
 /// The raw bytes of a vector of doubles, compared as such: -0.0 ≠ 0.0 and NaN = NaN here.

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "core/text.hpp"
 #include "particles/errors.hpp"
 
 namespace particles::detail {
@@ -73,13 +74,6 @@ public:
 private:
     Random& m_rng;
 };
-
-std::string num(double v) {
-    std::ostringstream s;
-    s.precision(6);
-    s << v;
-    return s.str();
-}
 
 std::string regionText(const std::array<double, 4>& r) {
     std::ostringstream s;

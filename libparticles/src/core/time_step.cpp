@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
+#include "core/text.hpp"
 #include "particles/errors.hpp"
 
 namespace particles::detail {
@@ -14,12 +14,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kStepsPerContact = 50.0; // MercuryDPM's t_c/50 (docs/numerics.md §1.4)
 constexpr double kCeilingFraction = 0.3;
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(4);
-    s << v;
-    return s.str();
-}
+/// Numbers in the time-step messages: 4 significant digits.
+std::string fmt(double v) { return num(v, 4); }
 } // namespace
 
 double dampingRatio(double stiffness, double damping, double mass_eff) {

@@ -212,8 +212,7 @@ struct ExtrapolatedForm : DisplacementForm<Real, Pos> {
     }
     void rescale(Store& p, std::size_t i, double v_x, double v_y, double ax, double ay, double dt) {
         DisplacementForm<Real, Pos>::rescale(p, i, v_x, v_y, ax, ay, dt);
-        vx[i] = p.dx[i] + Real(0.5 * dt * dt) * pax[i];
-        vy[i] = p.dy[i] + Real(0.5 * dt * dt) * pay[i];
+        refresh(p, i, dt);
     }
     void update(Store& p, std::size_t i, Real ax, Real ay, const IntegrateParams<Real>& k, Real min_step2) {
         p.dx[i] += ax * k.dt2;

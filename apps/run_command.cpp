@@ -65,6 +65,9 @@ void printSummary(const Simulation& sim, const Executor& executor, std::int64_t 
     const Observables o = sim.observables();
     fmt::print("final: kinetic energy {:.6g} J, total energy {:.6g} J, max overlap {:.4g} m, {} contacts\n",
                o.kinetic_energy, o.total_energy, o.max_overlap, o.contact_count);
+    if (sim.scene().hasOpenSides())
+        fmt::print("outflow: {} of {} disks left through the open sides; {} remain\n", o.outflow,
+                   static_cast<std::int64_t>(sim.particleCount()) + o.outflow, sim.particleCount());
     const auto& ts = sim.timeStepInfo();
     if (ts.radius_min > 0 && sim.maxOverlapSeen() > 0)
         fmt::print("deepest overlap of the run: {:.4g} m = {:.3g} % of the smallest radius, at step {} (design speed {:.4g} m/s "
@@ -154,6 +157,7 @@ int runCommand(const RunArgs& args) {
             parameters.dt = sim->dt();
             parameters.box = scene.world_size;
             parameters.storage = frameStorage(scene.output);
+            parameters.presence = scene.hasOpenSides();
             writer = H5mdWriter::create(trajectory, parameters, sim->constants());
             writeFrame();
         }

@@ -29,6 +29,7 @@ add_library(particles_core STATIC
   src/io/scene/render_table.cpp
   src/io/scene/scene_tables.cpp
   src/io/scene/segments_table.cpp
+  src/io/scene/sides.cpp
   src/io/scene/table_reader.cpp
   src/io/scene/time_table.cpp
   src/io/scene/toml_writer.cpp

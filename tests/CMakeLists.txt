@@ -13,6 +13,7 @@ add_executable(core_tests
   io/scene_parser_test.cpp
   core/determinism_test.cpp
   core/spawn_test.cpp
+  core/open_sides_test.cpp
   exec/executor_test.cpp
   grid/hash_grid_test.cpp
   physics/collision_test.cpp

@@ -19,7 +19,7 @@ namespace particles::app::sweep {
 const std::vector<std::string> kMetricColumns = {
     "warnings",       "particles",        "steps",        "dt",           "sim_time",
     "kinetic_energy", "potential_energy", "total_energy", "energy_drift", "max_overlap",
-    "peak_overlap",   "contact_count",    "height_p99",   "max_height",   "surface_0",
+    "peak_overlap",   "contact_count",    "outflow",      "height_p99",   "max_height",   "surface_0",
     "surface_1",      "surface_2",        "surface_3",    "surface_4",    "surface_5",
     "surface_6",      "surface_7",        "com_height",   "max_speed",    "unstable_step",
     "unstable_particle", "wall_s",        "particle_steps_per_s",

@@ -32,6 +32,8 @@ namespace particles::app::sweep {
 ///   max_overlap                largest overlap at the end (unit: m)
 ///   peak_overlap               largest overlap over the frames (every output.every steps)
 ///   contact_count              disk-disk contacts at the end
+///   outflow                    disks removed through open sides (world.open) by the end; empty
+///                              when the scene has none. The other columns cover the disks left
 ///   height_p99                 99th percentile of y + r over the disks at the end (nearest rank:
 ///                              the ⌈0.99·n⌉-th smallest): the pile's top, blind to the 1 % of
 ///                              disks that fly or bounce above it

@@ -41,15 +41,17 @@ void finalMetrics(const Simulation& sim, const Observables& first, double peak_o
     const Observables& o = snapshot.observables;
     const std::size_t n = sim.particleCount();
     const double width = sim.scene().world_size[0];
-    std::vector<double> tops(n);
+    std::vector<double> tops;
+    tops.reserve(n);
     std::vector<std::vector<double>> bins(kSurfaceBins);
     double mass_y = 0.0, mass = 0.0, max_speed2 = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < constants.radius.size(); ++i) {
+        if (!snapshot.present.empty() && !snapshot.present[i]) continue; // left through an open side
         const double x = snapshot.position[2 * i], y = snapshot.position[2 * i + 1];
-        tops[i] = y + constants.radius[i];
+        tops.push_back(y + constants.radius[i]);
         const double cell = std::floor(x / width * kSurfaceBins);
         const int bin = cell >= kSurfaceBins - 1 ? kSurfaceBins - 1 : cell <= 0 ? 0 : static_cast<int>(cell);
-        bins[static_cast<std::size_t>(bin)].push_back(tops[i]);
+        bins[static_cast<std::size_t>(bin)].push_back(tops.back());
         mass_y += constants.mass[i] * y;
         mass += constants.mass[i];
         const double vx = snapshot.velocity[2 * i], vy = snapshot.velocity[2 * i + 1];
@@ -65,6 +67,7 @@ void finalMetrics(const Simulation& sim, const Observables& first, double peak_o
     m["max_overlap"] = numberText(o.max_overlap);
     m["peak_overlap"] = numberText(std::max(peak_overlap, o.max_overlap));
     m["contact_count"] = numberText(static_cast<std::int64_t>(o.contact_count));
+    if (sim.scene().hasOpenSides()) m["outflow"] = numberText(o.outflow);
     if (n > 0) {
         m["max_height"] = numberText(*std::max_element(tops.begin(), tops.end()));
         m["height_p99"] = numberText(percentile99(tops));
@@ -173,6 +176,7 @@ int runWorker(const WorkerArgs& args) {
             parameters.dt = sim->dt();
             parameters.box = scene.world_size;
             parameters.storage = frameStorage(scene.output);
+            parameters.presence = scene.hasOpenSides();
             writer = H5mdWriter::create((dir / "trajectory.h5").string(), parameters, sim->constants());
             writeFrame();
         }

@@ -533,7 +533,8 @@ void checkResumeContinuesBitForBit(const Cli& cli, const std::string& file, cons
     }
     if (hasTool("/usr/bin/h5dump")) {
         for (const char* dataset : {"/particles/all/position/value", "/particles/all/velocity/value",
-                                    "/particles/all/position/step", "/observables/total_energy/value"}) {
+                                    "/particles/all/position/step", "/observables/total_energy/value",
+                                    "/particles/all/present/value", "/observables/outflow/value"}) {
             SCOPED_TRACE(dataset);
             const std::string options = std::string(" -m %.17g -d ") + dataset + " ";
             std::string da = shell("/usr/bin/h5dump" + options + quote(path("A.h5")));
@@ -751,7 +752,16 @@ TEST_F(Cli, StopBySigtermLeavesAResumableFile) {
     const pid_t pid = spawnBackground({"run", file, "--steps", "100000000", "--every", "50", "-o", stopped},
                                       path("T.out"), path("T.err"));
     ASSERT_GT(pid, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    // The stop handlers are installed once the first frame and checkpoint are written: wait for
+    // them (a fixed delay lost the race on a loaded machine and killed the run during start-up).
+    for (int tries = 0; tries < 400; ++tries) {
+        try {
+            if (readResumeData(stopped).checkpoint.step >= 0) break;
+        } catch (const std::exception&) {
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     ASSERT_EQ(::waitpid(pid, nullptr, WNOHANG), 0) << "the background run ended by itself:\n" << readText(path("T.err"));
     ASSERT_EQ(::kill(pid, SIGTERM), 0);
     int status = 0;
@@ -816,6 +826,44 @@ damping = 2.0
     EXPECT_LT(worst, 1e-3) << "step-0 velocities should be the old file's";
     // And it runs on from there.
     EXPECT_EQ(run("run " + quote(new_scene) + " --steps 20 -o sub/more.h5 -q").status, 0);
+}
+
+/// smallScene() with an open floor: the bottom rows fall out of the world while the blocks collide.
+std::string openFloorScene() {
+    std::string text = smallScene();
+    text.replace(text.find("size = [60.0, 40.0]\n"), 20, "size = [60.0, 40.0]\nopen = [\"bottom\"]\n");
+    text += "sides = [\"left\", \"right\", \"top\"]\n";
+    return text;
+}
+
+TEST_F(Cli, OpenSideRunCountsOutflowAndResumesBitForBit) {
+    const std::string file = scene("open.toml", openFloorScene());
+    checkResumeContinuesBitForBit(*this, file, "");
+    const ResumeData resume = readResumeData(path("A.h5"));
+    EXPECT_EQ(resume.checkpoint.total, 500);
+    const auto present = static_cast<std::int64_t>(resume.checkpoint.id.size());
+    EXPECT_GT(present, 0);
+    EXPECT_LT(present, 500) << "no disk left through the open floor";
+    // The summary counts them; the trajectory has the presence flags and the outflow series.
+    const Result r = run("run " + quote(file) + " --steps 600 -o C.h5");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_CONTAINS(r.out, "outflow: " + std::to_string(500 - present) + " of 500 disks left through the open sides; " +
+                               std::to_string(present) + " remain");
+    if (hasTool("/usr/bin/h5dump")) {
+        const std::string flags = shell("/usr/bin/h5dump -H -d /particles/all/present/value " + quote(path("C.h5")));
+        EXPECT_CONTAINS(flags, "H5T_STD_U8LE");
+        const std::string outflow = shell("/usr/bin/h5dump -d /observables/outflow/value " + quote(path("C.h5")));
+        EXPECT_CONTAINS(outflow, std::to_string(500 - present)) << outflow;
+    }
+    // A file spawn of that trajectory takes the disks still present, and nothing else.
+    const LoadedFrame last = readLastFrame(path("A.h5"));
+    ASSERT_EQ(last.position.size(), 2u * static_cast<std::size_t>(present));
+    for (double v : last.position) EXPECT_TRUE(std::isfinite(v));
+    const std::string again = scene("again.toml", "[world]\nsize = [60.0, 40.0]\n\n[time]\ndt = 1e-3\n\n"
+                                                  "[[particles]]\nspawn = \"file\"\nfile = \"A.h5\"\n");
+    const Result i = run("info " + quote(again));
+    ASSERT_EQ(i.status, 0) << i.all();
+    EXPECT_CONTAINS(i.all(), std::to_string(present) + " particles");
 }
 
 // --- info ---------------------------------------------------------------------------------------

@@ -202,18 +202,26 @@ TEST_F(RenderCli, FfmpegDyingMidwayLeavesNoFile) {
     EXPECT_EQ(files(), (std::vector<std::string>{"fake", "scene.toml"}));
 }
 
+/// Renders `scene` simulating (into live/) and from the trajectory `traj` (into replay/): the
+/// same `frames` PNG files, byte for byte. Returns the live frames' names.
+std::vector<std::string> expectSameFramesLiveAndReplayed(const RenderCli& t, const std::string& scene,
+                                                         const std::string& traj, std::size_t frames) {
+    const Result simulated = t.run("render " + scene + " -o live/ --threads 1");
+    EXPECT_EQ(simulated.status, 0) << simulated.all();
+    const Result replayed = t.run("render --from " + traj + " -o replay/");
+    EXPECT_EQ(replayed.status, 0) << replayed.all();
+    const auto names = t.files("live");
+    EXPECT_EQ(names.size(), frames);
+    EXPECT_EQ(t.files("replay"), names);
+    for (const auto& name : names)
+        EXPECT_EQ(readBytes(t.path("live/" + name)), readBytes(t.path("replay/" + name))) << name << " differs";
+    return names;
+}
+
 TEST_F(RenderCli, FromATrajectoryGivesTheSameFramesAsSimulating) {
     const Result run_result = run("run scene.toml -o traj.h5 --every 10 -q --threads 1");
     ASSERT_EQ(run_result.status, 0) << run_result.all();
-    const Result simulated = run("render scene.toml -o live/ --threads 1");
-    ASSERT_EQ(simulated.status, 0) << simulated.all();
-    const Result replayed = run("render --from traj.h5 -o replay/");
-    ASSERT_EQ(replayed.status, 0) << replayed.all();
-    const auto names = files("live");
-    ASSERT_EQ(names.size(), 5u);
-    ASSERT_EQ(files("replay"), names);
-    for (const auto& name : names)
-        EXPECT_EQ(readBytes(path("live/" + name)), readBytes(path("replay/" + name))) << name << " differs";
+    expectSameFramesLiveAndReplayed(*this, "scene.toml", "traj.h5", 5);
     // --every picks stored frames; --still --at one of them.
     const Result every = run("render --from traj.h5 -o every/ --every 20");
     ASSERT_EQ(every.status, 0) << every.all();
@@ -224,6 +232,47 @@ TEST_F(RenderCli, FromATrajectoryGivesTheSameFramesAsSimulating) {
     // The steps it has, with their spacing, and the nearest ones (issue 14).
     EXPECT_CONTAINS(at.err, "5 frames at steps 0, 10, …, 40 (every 10)");
     EXPECT_CONTAINS(at.err, "the nearest are 10 and 20");
+}
+
+// Open sides (world.open): the disks that fell out are not drawn, simulating or from the
+// trajectory (where their rows are NaN and their presence flag 0), and both give the same frames.
+TEST_F(RenderCli, DisksThatLeftThroughAnOpenSideAreNotDrawn) {
+    std::ofstream(m_dir / "open.toml") << R"([world]
+size = [20.0, 20.0]
+open = ["bottom"]
+
+[time]
+dt = 1e-3
+steps = 400
+
+[[particles]]
+count = 60
+radius = 0.4
+spawn = "lattice"
+region = [1.0, 0.5, 19.0, 4.0]
+
+[gravity]
+acceleration = [0.0, -50.0]
+
+[contacts]
+stiffness = 1e4
+
+[walls]
+stiffness = 1e4
+sides = ["left", "right", "top"]
+
+[render]
+width = 200
+height = 200
+every = 100
+)";
+    const Result run_result = run("run open.toml -o open.h5 --every 100 --threads 1");
+    ASSERT_EQ(run_result.status, 0) << run_result.all();
+    EXPECT_CONTAINS(run_result.out, "outflow: ");
+    EXPECT_EQ(run_result.out.find("outflow: 0 of"), std::string::npos) << "no disk left: " << run_result.out;
+    const auto names = expectSameFramesLiveAndReplayed(*this, "open.toml", "open.h5", 5);
+    ASSERT_EQ(names.size(), 5u);
+    EXPECT_NE(readBytes(path("live/" + names.front())), readBytes(path("live/" + names.back())));
 }
 
 // Issue 14, item 6: the automatic scale was "0 to 20 m/s" simulating and "0 to 50 m/s" with

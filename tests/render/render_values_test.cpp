@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -426,6 +427,29 @@ TEST(DiskLayout, ContactsMatchBruteForce) {
     EXPECT_EQ(found.size(), pairs.size()) << "a pair found twice";
     EXPECT_EQ(found, expected);
     EXPECT_GT(expected.size(), 50u);
+}
+
+// Disks that left through an open side (world.open) come as NaN rows: they take no part in the
+// contacts, the sprites or the automatic scale, and nothing traps on them (the tests run with
+// FE_INVALID trapping, which an ordered comparison with a NaN raises).
+TEST(DiskLayout, RowsOfDisksThatLeftAreIgnored) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> position{1.0, 1.0, nan, nan, 2.5, 1.0, nan, nan};
+    const std::vector<double> radius{1.0, 1.0, 1.0, nan};
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    std::vector<std::uint32_t> scratch;
+    detail::findContacts(position, radius, pairs, scratch);
+    EXPECT_EQ(pairs, (std::vector<std::pair<std::uint32_t, std::uint32_t>>{{0, 2}}));
+
+    Snapshot s;
+    s.position = position;
+    s.velocity = {3.0, 0.0, nan, nan, 0.0, 4.0, nan, nan};
+    AutoScale with_gone;
+    with_gone.addSpeeds(s);
+    AutoScale without;
+    without.add({3.0, 4.0});
+    EXPECT_DOUBLE_EQ(with_gone.value(), without.value());
+    EXPECT_DOUBLE_EQ(with_gone.value(), 5.0);
 }
 
 } // namespace

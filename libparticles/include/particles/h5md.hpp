@@ -12,6 +12,12 @@
 ///                              middle of a frame) are not part of the trajectory
 ///   /observables/<name>        step, time, value [frames] for kinetic_energy, potential_energy,
 ///                              total_energy, max_overlap, contact_count
+///   With open sides (world.open, RunParameters::presence) besides:
+///   /particles/all/present     step, time, value [frames, N] uint8: 1 while the disk is in the
+///                              world, 0 once it left (its position and velocity rows are NaN)
+///   /observables/outflow       value [frames] int64: disks removed so far
+///   /checkpoint/slotK@count    the disks the slot holds (the first count entries of its arrays;
+///                              the rest are id −1 and NaN); absent: all N
 ///   /parameters                scene (resolved TOML text), program_version, backend, threads, dt
 ///   /checkpoint                the exact engine state at the last frame (for --resume), in two
 ///                              slots written alternately: slot0, slot1 each hold @step, @time,
@@ -57,6 +63,9 @@ struct RunParameters {
     std::array<double, 2> box{0.0, 0.0};
     /// Used by H5mdWriter::create() (the file itself then says it: the datasets' type and filters).
     FrameStorage storage;
+    /// The scene has open sides (world.open): the file gets /particles/all/present and
+    /// /observables/outflow, and checkpoints that hold fewer disks than the file (slot@count).
+    bool presence = false;
 };
 
 class H5mdWriter {

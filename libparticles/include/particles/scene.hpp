@@ -176,6 +176,10 @@ struct Scene {
     std::string source;                ///< the file it came from (for messages)
     std::string base_dir;              ///< folder that relative paths in the scene refer to
     std::array<double, 2> world_size{0.0, 0.0}; ///< width, height (unit: m); origin (0,0), y up
+    /// world.open: sides (left, right, bottom, top) through which disks leave the simulation: a
+    /// disk whose centre crosses one is removed and counted (Observables::outflow), not an error.
+    std::array<bool, 4> open_sides{false, false, false, false};
+    bool hasOpenSides() const { return open_sides[0] || open_sides[1] || open_sides[2] || open_sides[3]; }
     TimeSettings time;
     std::vector<ParticleGroup> groups;
     GravitySettings gravity;

@@ -25,6 +25,7 @@ struct Observables {
     double total_energy = 0.0;
     double max_overlap = 0.0;      ///< largest δ over contacts and walls (unit: m)
     std::int64_t contact_count = 0; ///< disk-disk pairs in contact
+    std::int64_t outflow = 0;       ///< disks removed so far through open sides (world.open)
 };
 
 /// One frame in particle-id order (ids 0…N−1), double precision.
@@ -33,6 +34,9 @@ struct Snapshot {
     double time = 0.0;
     std::vector<double> position; ///< N × 2, interleaved x, y
     std::vector<double> velocity; ///< N × 2; v_n = (x_n − x_{n−1})/dt + a_n·dt/2
+    /// With open sides (world.open) only: 1 for the disks still in the world, 0 for those that
+    /// left (their position and velocity are NaN). Empty otherwise: every disk is present.
+    std::vector<std::uint8_t> present;
     Observables observables;
 };
 
@@ -60,6 +64,9 @@ struct Checkpoint {
     double time = 0.0;
     double dt = 0.0;
     int precision_bits = 32; ///< 32 float32, 64 float64, 3264 mixed (float64 x, y; float32 the rest)
+    /// The disks the run started with (ids 0…total−1); 0 means id.size(). The arrays hold the
+    /// disks present, fewer than total after some left through an open side (world.open).
+    std::int64_t total = 0;
     std::vector<std::int64_t> id;
     std::vector<double> x, y, dx, dy, ax, ay, radius, inv_mass;
     /// numerics.dashpot_velocity = "extrapolated" only: the accelerations of the step before

@@ -24,7 +24,7 @@ void throwEscape(const Scene& scene, const TimeStepInfo& ts, double dt, std::int
         static const char* names[4] = {"left", "right", "bottom", "top"};
         if (!scene.walls.enabled || !scene.walls.sides[side])
             cause = std::string("likely cause: there is no wall on the ") + names[side] +
-                    " side; add [walls] (sides) or make the world larger";
+                    " side; add [walls] (sides), make the world larger, or open the side (world.open) to let disks leave";
         else
             cause = std::string("likely cause: it went through the ") + names[side] +
                     " wall: dt too large for walls.stiffness, or faster than the design speed r*sqrt(k/m) (" + dt_text +

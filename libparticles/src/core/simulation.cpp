@@ -40,6 +40,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// index_of_id of a disk that left through an open side.
+constexpr std::uint32_t kAbsent = std::numeric_limits<std::uint32_t>::max();
+
+/// The disks a run started with: a checkpoint written before `total` existed holds all of them.
+std::size_t checkpointTotal(const Checkpoint& c) {
+    return std::max<std::size_t>(c.total > 0 ? static_cast<std::size_t>(c.total) : 0, c.id.size());
+}
+
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 /// The checkpoint's precision_bits: 32, 64, or 3264 for "mixed" (float64 x, y; float32 the rest).
@@ -92,7 +100,11 @@ public:
         for (const auto& e : m_effects) m_stages.push_back(e->name());
         resetPhaseTimes(); // the stages' timers exist from here on (relax and the first forces use them)
 
+        // A resumed run may hold fewer disks than it started with (world.open): ids stay 0…total−1.
+        m_total = options.resume_from ? checkpointTotal(*options.resume_from) : n;
+        m_outflow = static_cast<std::int64_t>(m_total - n);
         m_store.resize(n);
+        m_store.index_of_id.assign(m_total, kAbsent);
         if (!m_has_accel) {
             m_store.ax.clear();
             m_store.ay.clear();
@@ -106,6 +118,7 @@ public:
             m_store.id[i] = static_cast<std::uint32_t>(i);
             m_store.index_of_id[i] = static_cast<std::uint32_t>(i);
         }
+        m_open = scene.hasOpenSides();
         if (m_has_grid) {
             // Largest contact distance is 2·r_max. Cells near one per disk keep the grid small.
             m_grid.configure(scene.world_size[0], scene.world_size[1], 2.0 * radius_max, std::max<std::size_t>(4 * n, 1024));
@@ -114,7 +127,7 @@ public:
         if (scene.relax.enabled && !options.resume_from) relax();
         // The dashpot of the first force evaluation sees v0 (H12).
         withForm([&](auto& form) {
-            for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t i = 0; i < m_store.size(); ++i) {
                 const std::size_t id = m_store.id[i];
                 form.setVelocity(m_store, i, spawned.vx[id], spawned.vy[id], m_dt);
             }
@@ -220,14 +233,24 @@ public:
     }
 
     void snapshot(Snapshot& out) const override {
-        const std::size_t n = m_store.size();
+        const std::size_t n = m_total;
         out.step = m_step;
         out.time = time();
         out.position.resize(2 * n);
         out.velocity.resize(2 * n);
+        if (m_open)
+            out.present.resize(n);
+        else
+            out.present.clear();
         withForm([&](const auto& form) {
             forEachSlot(m_executor, n, [&](std::size_t id) {
                 const std::size_t i = m_store.index_of_id[id];
+                if (m_open) out.present[id] = i != kAbsent;
+                if (i == kAbsent) {
+                    for (std::size_t c = 2 * id; c < 2 * id + 2; ++c)
+                        out.position[c] = out.velocity[c] = std::numeric_limits<double>::quiet_NaN();
+                    return;
+                }
                 out.position[2 * id] = m_store.x[i];
                 out.position[2 * id + 1] = m_store.y[i];
                 out.velocity[2 * id] = form.velocity(m_store.x[i], m_store.dx[i], accelX(i), m_dt);
@@ -262,17 +285,20 @@ public:
         o.potential_energy = sums.potential;
         o.max_overlap = sums.max_overlap;
         o.contact_count = sums.contacts;
+        o.outflow = m_outflow;
         o.total_energy = o.kinetic_energy + o.potential_energy;
         return o;
     }
 
     ParticleConstants constants() const override {
         ParticleConstants c;
-        const std::size_t n = m_store.size();
-        c.radius.resize(n);
-        c.mass.resize(n);
+        const std::size_t n = m_total;
+        // A disk removed before this call (world.open) is not in the store any more: NaN.
+        c.radius.assign(n, std::numeric_limits<double>::quiet_NaN());
+        c.mass.assign(n, std::numeric_limits<double>::quiet_NaN());
         for (std::size_t id = 0; id < n; ++id) {
             const std::size_t i = m_store.index_of_id[id];
+            if (i == kAbsent) continue;
             c.radius[id] = m_store.radius[i];
             c.mass[id] = 1.0 / static_cast<double>(m_store.inv_mass[i]);
         }
@@ -285,6 +311,7 @@ public:
         out.time = time();
         out.dt = m_dt;
         out.precision_bits = kPrecisionBits;
+        out.total = static_cast<std::int64_t>(m_total);
         out.id.assign(m_store.id.begin(), m_store.id.end());
         auto copy = [n](const auto& from, std::vector<double>& to) {
             to.assign(n, 0.0);
@@ -303,11 +330,13 @@ public:
     }
 
     void restore(const Checkpoint& c) override {
-        const std::size_t n = m_store.size();
-        bool sizes_match = c.id.size() == n;
+        // The checkpoint's disks: all of the run's, or fewer after some left through an open side.
+        const std::size_t n = c.id.size();
+        bool sizes_match = checkpointTotal(c) == m_total && n <= m_total;
         for (const auto* v : {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass}) sizes_match &= v->size() == n;
         if (!sizes_match)
-            throw ConfigError("checkpoint holds " + std::to_string(c.id.size()) + " particles, the scene " + std::to_string(n));
+            throw ConfigError("checkpoint holds " + std::to_string(n) + " of " + std::to_string(checkpointTotal(c)) +
+                              " particles, the scene " + std::to_string(m_total));
         if (c.precision_bits != kPrecisionBits)
             throw ConfigError("checkpoint was written in " + precisionName(c.precision_bits) + ", the scene runs " +
                               precisionName(kPrecisionBits));
@@ -315,12 +344,22 @@ public:
         if (!withForm([&](const auto& form) { return form.canRestore(c, n); }))
             throw ConfigError("numerics.dashpot_velocity = \"extrapolated\" needs the previous step's accelerations, which "
                               "trajectory files do not store: this run cannot resume from a file");
-        std::vector<bool> seen(n, false);
+        // Checked before anything changes: a refused checkpoint leaves the state as it was.
+        std::vector<bool> seen(m_total, false);
+        for (const std::int64_t id : c.id) {
+            if (id < 0 || static_cast<std::size_t>(id) >= m_total || seen[id])
+                throw ConfigError("checkpoint ids are not distinct ids of 0.." + std::to_string(m_total - 1));
+            seen[id] = true;
+        }
+        if (n != m_store.size()) {
+            m_store.resize(n);
+            if (!m_has_accel) m_store.ax.clear(), m_store.ay.clear();
+            withForm([&](auto& form) { form.resize(n); });
+        }
+        m_store.index_of_id.assign(m_total, kAbsent);
+        m_outflow = static_cast<std::int64_t>(m_total - n);
         withForm([&](auto& form) {
             for (std::size_t i = 0; i < n; ++i) {
-                if (c.id[i] < 0 || static_cast<std::size_t>(c.id[i]) >= n || seen[c.id[i]])
-                    throw ConfigError("checkpoint ids are not a permutation of 0.." + std::to_string(n - 1));
-                seen[c.id[i]] = true;
                 m_store.id[i] = static_cast<std::uint32_t>(c.id[i]);
                 m_store.index_of_id[c.id[i]] = static_cast<std::uint32_t>(i);
                 m_store.x[i] = static_cast<Pos>(c.x[i]);
@@ -427,19 +466,70 @@ private:
                 m_chunk_ok[chunk] = form.integrate(m_store, begin, end, k);
             });
         });
-        for (int chunk = 0; chunk < chunks; ++chunk)
-            if (!m_chunk_ok[chunk]) reportEscape(chunk);
+        bool left = false;
+        for (int chunk = 0; chunk < chunks; ++chunk) {
+            if (m_chunk_ok[chunk]) continue;
+            left |= checkLeavers(chunk);
+            m_chunk_ok[chunk] = 1;
+        }
+        if (left) removeLeavers();
     }
 
-    [[noreturn]] void reportEscape(int chunk) const {
+    /// The sides a disk's centre is past, as a bit mask (1 left, 2 right, 4 bottom, 8 top), or
+    /// kNotFinite; compared in Pos as the update's bounds check is (physics/state_form.hpp).
+    static constexpr unsigned kNotFinite = 16;
+    unsigned sidesPassed(std::size_t i) const {
+        const Pos x = m_store.x[i], y = m_store.y[i];
+        if (!std::isfinite(x) || !std::isfinite(y)) return kNotFinite;
+        const Pos w = static_cast<Pos>(m_scene.world_size[0]), h = static_cast<Pos>(m_scene.world_size[1]);
+        return (x < Pos(0) ? 1u : 0u) | (x > w ? 2u : 0u) | (y < Pos(0) ? 4u : 0u) | (y > h ? 8u : 0u);
+    }
+
+    /// A chunk that failed its bounds check: each disk outside left through open sides only
+    /// (world.open; marked for removal, true) or is an error (thrown, the first in slot order).
+    bool checkLeavers(int chunk) {
         const std::size_t begin = chunk * kChunkSize, end = std::min(m_store.size(), begin + kChunkSize);
-        const double W = m_scene.world_size[0], H = m_scene.world_size[1];
+        unsigned open = 0;
+        for (unsigned s = 0; s < 4; ++s) open |= m_scene.open_sides[s] ? 1u << s : 0u;
+        bool any = false;
         for (std::size_t i = begin; i < end; ++i) {
-            const double x = m_store.x[i], y = m_store.y[i];
-            if (x >= 0 && x <= W && y >= 0 && y <= H) continue;
-            throwEscape(m_scene, m_time_step, m_dt, m_store.id[i], x, y, m_step + 1, time() + m_dt);
+            const unsigned passed = sidesPassed(i);
+            if (passed == 0) continue;
+            if ((passed & ~open) != 0)
+                throwEscape(m_scene, m_time_step, m_dt, m_store.id[i], m_store.x[i], m_store.y[i], m_step + 1, time() + m_dt);
+            if (m_leaving.size() != m_store.size()) m_leaving.assign(m_store.size(), 0);
+            m_leaving[i] = 1;
+            any = true;
         }
-        throw SimulationError("a chunk failed its bounds check without a bad particle", -1, m_step + 1);
+        if (!any) throw SimulationError("a chunk failed its bounds check without a bad particle", -1, m_step + 1);
+        return true;
+    }
+
+    /// Removes the marked disks (world.open) from every per-slot array, keeping the others' order,
+    /// so their state and the pair order that follows are those of the slots they had. Their ids
+    /// are not reused: index_of_id says kAbsent from here on.
+    void removeLeavers() {
+        const std::size_t n = m_store.size();
+        std::size_t kept = 0;
+        auto compact = [&](auto& array) {
+            if (array.empty()) return;
+            std::size_t w = 0;
+            for (std::size_t i = 0; i < n; ++i)
+                if (!m_leaving[i]) array[w++] = array[i];
+            array.resize(w);
+            kept = w;
+        };
+        for (std::size_t i = 0; i < n; ++i)
+            if (m_leaving[i]) m_store.index_of_id[m_store.id[i]] = kAbsent;
+        compact(m_store.x);
+        compact(m_store.y);
+        for (auto* array : {&m_store.dx, &m_store.dy, &m_store.ax, &m_store.ay, &m_store.radius, &m_store.inv_mass})
+            compact(*array);
+        withForm([&](auto& form) { form.forEachArray([&](std::vector<Real>& array) { compact(array); }); });
+        compact(m_store.id);
+        for (std::size_t k = 0; k < kept; ++k) m_store.index_of_id[m_store.id[k]] = static_cast<std::uint32_t>(k);
+        m_outflow += static_cast<std::int64_t>(n - kept);
+        m_leaving.clear();
     }
 
     EffectContext<Real, Pos> context() {
@@ -608,6 +698,10 @@ private:
     bool m_has_grid = false;
     bool m_has_accel = false;
     Store m_store;
+    std::size_t m_total = 0;        // disks the run started with: ids 0…m_total−1
+    std::int64_t m_outflow = 0;     // of those, removed through open sides (m_total − size())
+    bool m_open = false;            // the scene has open sides (world.open)
+    std::vector<char> m_leaving;    // per slot, during a step that removes disks
     HashGrid m_grid;
     std::vector<Real> m_alt_real;
     std::vector<Pos> m_alt_pos; // mixed only: the positions' reorder buffer

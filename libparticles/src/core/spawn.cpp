@@ -284,12 +284,10 @@ SpawnedParticles spawnFromCheckpoint(const Checkpoint& c) {
     const std::size_t n = c.id.size();
     for (auto* v : {&out.x, &out.y, &out.vx, &out.vy, &out.radius, &out.mass}) v->assign(n, 0.0);
     for (std::size_t i = 0; i < n && i < c.x.size() && i < c.radius.size() && i < c.inv_mass.size(); ++i) {
-        const auto id = static_cast<std::size_t>(c.id[i]);
-        if (id >= n) continue; // restore() reports a bad permutation
-        out.x[id] = c.x[i];
-        out.y[id] = c.y[i];
-        out.radius[id] = c.radius[i];
-        out.mass[id] = 1.0 / c.inv_mass[i];
+        out.x[i] = c.x[i];
+        out.y[i] = c.y[i];
+        out.radius[i] = c.radius[i];
+        out.mass[i] = 1.0 / c.inv_mass[i];
     }
     return out;
 }

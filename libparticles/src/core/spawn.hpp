@@ -18,8 +18,8 @@ struct SpawnedParticles {
 /// cannot place a disk without overlap, a file cannot be read, or a disk lies outside the world.
 SpawnedParticles spawnParticles(const Scene& scene, const FrameLoader& loader);
 
-/// The particles of a checkpoint (resume) in id order; velocities are left zero (restore() sets the
-/// state). Ids outside 0…N−1 are skipped here and reported by restore().
+/// The particles of a checkpoint (resume) in its slot order; velocities are left zero (restore()
+/// sets the state, ids included, and reports bad ids).
 SpawnedParticles spawnFromCheckpoint(const Checkpoint& checkpoint);
 
 /// Number of disks the scene will create, without spawning (file groups: their `count`, or 0).

@@ -205,6 +205,16 @@ ResumeData readResumeDataOnce(const std::string& path) {
     std::vector<double>* arrays[] = {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass};
     for (std::size_t a = 0; a < std::size(arrays); ++a)
         *arrays[a] = readVector<double>(context, f, base + "/" + kArrays[a], H5T_NATIVE_DOUBLE, n);
+    // With open sides the slot holds fewer disks than the file: the first @count entries.
+    c.total = n;
+    if (detail::attributeExists(f, base, detail::kSlotCountAttribute)) {
+        const auto count = detail::readAttribute<std::int64_t>(context, f, base, detail::kSlotCountAttribute, H5T_NATIVE_INT64);
+        if (count < 0 || count > n)
+            context.invalid("'" + base + "@" + detail::kSlotCountAttribute + "' = " + std::to_string(count) +
+                            " is not a count of 0.." + std::to_string(n) + " particles");
+        c.id.resize(static_cast<std::size_t>(count));
+        for (std::size_t a = 0; a < std::size(arrays); ++a) arrays[a]->resize(static_cast<std::size_t>(count));
+    }
     // The overlap monitor's record; a file of an earlier version has none (zero: start afresh).
     double* reals[] = {&c.overlap.deepest, &c.overlap.warned};
     std::int64_t* counts[] = {&c.overlap.deepest_step, &c.overlap.steps_over};
@@ -233,6 +243,23 @@ LoadedFrame readLastFrameOnce(const std::string& path) {
     frame.velocity = readLastValue(context, f, group + "/velocity", 2, false, limit, &n);
     frame.radius = readLastValue(context, f, group + "/radius", 1, false, limit, &n);
     frame.mass = readLastValue(context, f, group + "/mass", 1, false, limit, &n);
+    // Disks that left through an open side (world.open) are not part of the frame.
+    const std::vector<double> present = readLastValue(context, f, group + "/present", 1, false, limit, &n);
+    if (!present.empty()) {
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < present.size(); ++i) {
+            if (present[i] == 0.0) continue;
+            for (std::vector<double>* v : {&frame.position, &frame.velocity})
+                if (!v->empty()) (*v)[2 * kept] = (*v)[2 * i], (*v)[2 * kept + 1] = (*v)[2 * i + 1];
+            for (std::vector<double>* v : {&frame.radius, &frame.mass})
+                if (!v->empty()) (*v)[kept] = (*v)[i];
+            ++kept;
+        }
+        for (std::vector<double>* v : {&frame.position, &frame.velocity})
+            if (!v->empty()) v->resize(2 * kept);
+        for (std::vector<double>* v : {&frame.radius, &frame.mass})
+            if (!v->empty()) v->resize(kept);
+    }
     return frame;
 }
 

@@ -10,6 +10,8 @@
 //                               float32, or shuffled + deflated: see below)
 //   /particles/all/velocity     likewise
 //   /particles/all/id           int64[N] = 0…N−1;  radius, mass float64[N]   (id order)
+//   /particles/all/present      with open sides only (world.open): uint8[F, N], 1 while in the
+//                               world; /observables/outflow int64[F]; checkpoint slots @count
 //   /observables/<name>         step int64[F], time float64[F], value float64[F] (int64[F] for
 //                               contact_count)
 //   /parameters                 scene, program_version, backend (strings), threads int32,
@@ -79,6 +81,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -109,6 +112,10 @@ constexpr const char* kCurrentLink = "current";
 constexpr std::array<const char*, 4> kRealObservables{"kinetic_energy", "potential_energy",
                                                       "total_energy", "max_overlap"};
 constexpr const char* kCountObservable = "contact_count";
+constexpr const char* kPresentPath = "/particles/all/present";
+constexpr const char* kOutflowObservable = "outflow";
+// Indexes into seriesPaths(): position 0, velocity 1, the real observables 2…5, then these.
+constexpr std::size_t kCountSeries = 6, kPresentSeries = 7, kOutflowSeries = 8;
 constexpr std::array<const char*, 8> kCheckpointArrays{"x", "y", "dx", "dy", "ax", "ay",
                                                        "radius", "inv_mass"};
 static_assert(detail::kCheckpointDatasets.size() == 1 + kCheckpointArrays.size());
@@ -240,7 +247,10 @@ public:
         const Observables& o = snapshot.observables;
         const std::array<const double*, 4> reals{&o.kinetic_energy, &o.potential_energy,
                                                  &o.total_energy, &o.max_overlap};
-        // m_series holds position, velocity, the four real observables, then contact_count.
+        if (presence() && snapshot.present.size() != m_particle_count)
+            m_context.invalid("a frame of a trajectory with open sides needs " + std::to_string(m_particle_count) +
+                              " presence flags, got " + std::to_string(snapshot.present.size()));
+        // m_series holds seriesPaths()'s series, in its order.
         for (std::size_t s = 0; s < m_series.size(); ++s) {
             const void* value = nullptr;
             hid_t type = H5T_NATIVE_DOUBLE;
@@ -250,9 +260,12 @@ public:
                 value = snapshot.velocity.data();
             } else if (s < 2 + reals.size()) {
                 value = reals[s - 2];
-            } else {
-                value = &o.contact_count;
+            } else if (s == kCountSeries || s == kOutflowSeries) {
+                value = s == kCountSeries ? &o.contact_count : &o.outflow;
                 type = H5T_NATIVE_INT64;
+            } else {
+                value = snapshot.present.data();
+                type = H5T_NATIVE_UINT8;
             }
             append(m_series[s], snapshot.step, snapshot.time, type, value);
         }
@@ -273,7 +286,7 @@ public:
         detail::ErrorPrintingOff quiet;
         requireOpen("write a checkpoint to");
         const std::size_t n = checkpoint.id.size();
-        if (n != m_particle_count) {
+        if (presence() ? n > m_particle_count : n != m_particle_count) {
             m_context.invalid("a checkpoint of " + std::to_string(n) + " particles for a trajectory of " +
                               std::to_string(m_particle_count));
         }
@@ -291,9 +304,21 @@ public:
         //    flush ends leaves it incomplete, but no reader takes it: /checkpoint still names the other.
         const std::int32_t target = m_slot == 0 ? 1 : 0;
         const std::string slot = detail::kCheckpointSlots[static_cast<std::size_t>(target)];
-        putArray(slot, "id", H5T_NATIVE_INT64, checkpoint.id.data());
+        // Fewer disks than the file's N (world.open): the first n entries, then id −1 and NaN.
+        const auto padded = [&](const auto& values, auto fill) {
+            auto out = values;
+            out.resize(m_particle_count, fill);
+            return out;
+        };
+        putArray(slot, "id", H5T_NATIVE_INT64, padded(checkpoint.id, std::int64_t{-1}).data());
         for (std::size_t a = 0; a < arrays.size(); ++a)
-            putArray(slot, kCheckpointArrays[a], H5T_NATIVE_DOUBLE, arrays[a]->data());
+            putArray(slot, kCheckpointArrays[a], H5T_NATIVE_DOUBLE,
+                     padded(*arrays[a], std::numeric_limits<double>::quiet_NaN()).data());
+        if (presence()) {
+            const Group group(m_context.check(H5Gopen2(m_file.get(), slot.c_str(), H5P_DEFAULT), "open group", slot));
+            const auto count = static_cast<std::int64_t>(n);
+            putAttribute(group.get(), slot, detail::kSlotCountAttribute, H5T_STD_I64LE, H5T_NATIVE_INT64, &count);
+        }
         putStateAttributes(slot, checkpoint);
         putOverlapAttributes(slot, checkpoint);
         flush();
@@ -327,6 +352,8 @@ public:
     }
 
 private:
+    bool presence() const { return m_series.size() > kPresentSeries; }
+
     void requireOpen(const char* what) const {
         if (!m_file.valid()) m_context.invalid(std::string("cannot ") + what + " a closed trajectory");
     }
@@ -428,17 +455,23 @@ private:
     File m_file;                       // declared before the datasets: it closes last
     hsize_t m_particle_count = 0;
     std::int64_t m_frames = 0;
-    std::vector<TimeSeries> m_series;  // position, velocity, 4 real observables, contact_count
+    std::vector<TimeSeries> m_series;  // seriesPaths()'s: position, velocity, observables[, present, outflow]
     int m_slot = -1;                   // the committed checkpoint slot, -1 before the first
 };
 
-/// The series in the order FileWriter::writeFrame() fills them.
-std::vector<std::string> seriesPaths() {
+/// The series in the order FileWriter::writeFrame() fills them: position, velocity, the four real
+/// observables, contact_count, and with `presence` present and outflow.
+std::vector<std::string> seriesPaths(bool presence) {
     std::vector<std::string> paths{kPositionPath, kVelocityPath};
     for (const char* name : kRealObservables) paths.push_back(observablePath(name));
     paths.push_back(observablePath(kCountObservable));
+    if (presence) {
+        paths.push_back(kPresentPath);
+        paths.push_back(observablePath(kOutflowObservable));
+    }
     return paths;
 }
+
 
 } // namespace
 
@@ -531,7 +564,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     // Time series, in the order writeFrame() fills them.
     std::vector<TimeSeries> series;
-    const auto paths = seriesPaths();
+    const auto paths = seriesPaths(parameters.presence);
     // Position and velocity as output.precision and output.compression say (the readers convert
     // any float type to double and undo the filters); everything else float64 and unfiltered.
     const FrameStorage& storage = parameters.storage;
@@ -541,7 +574,11 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     series.push_back(createTimeSeries(context, f, paths[1], frame_type, 2, {count, 2}, storage.deflate));
     createGroup(context, f, "/observables");
     for (std::size_t s = 2; s < paths.size(); ++s) {
-        const hid_t type = s + 1 == paths.size() ? H5T_STD_I64LE : H5T_IEEE_F64LE;
+        if (s == kPresentSeries) {
+            series.push_back(createTimeSeries(context, f, paths[s], H5T_STD_U8LE, 1, {count, 0}, storage.deflate));
+            continue;
+        }
+        const hid_t type = s == kCountSeries || s == kOutflowSeries ? H5T_STD_I64LE : H5T_IEEE_F64LE;
         series.push_back(createTimeSeries(context, f, paths[s], type, 0, {0, 0}));
     }
 
@@ -637,9 +674,9 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
                         ": not written by `particles run`?");
 
     std::vector<TimeSeries> series;
-    const auto paths = seriesPaths();
+    const auto paths = seriesPaths(detail::objectKind(f, kPresentPath) == H5I_GROUP);
     for (std::size_t s = 0; s < paths.size(); ++s)
-        series.push_back(openTimeSeries(context, f, paths[s], s < 2 ? 2 : 0));
+        series.push_back(openTimeSeries(context, f, paths[s], s < 2 ? 2 : s == kPresentSeries ? 1 : 0));
     {
         const PropertyList create(context.check(H5Dget_create_plist(series[0].value.get()), "get the properties of",
                                                 series[0].value_name));

@@ -62,7 +62,9 @@ struct FormBase {
 template <class Real, class Pos, class Form>
 bool integrateScalar(Form& form, ParticleStore<Real, Pos>& p, std::size_t begin, std::size_t end,
                      const IntegrateParams<Real>& k) {
-    const Real w = static_cast<Real>(k.bounds.width), h = static_cast<Real>(k.bounds.height);
+    // The bounds in Pos, as the default update tests them: the engine's escape and outflow
+    // checks (core/simulation.cpp) classify a disk with the same comparison.
+    const Pos w = static_cast<Pos>(k.bounds.width), h = static_cast<Pos>(k.bounds.height);
     const Real min_step2 = k.min_step * k.min_step;
     bool ok = true;
     for (std::size_t i = begin; i < end; ++i) {
@@ -70,7 +72,7 @@ bool integrateScalar(Form& form, ParticleStore<Real, Pos>& p, std::size_t begin,
         const Real ay = (k.has_accel ? p.ay[i] : Real(0)) + k.gy;
         if (k.has_accel) p.ax[i] = p.ay[i] = Real(0);
         form.update(p, i, ax, ay, k, min_step2);
-        ok &= p.x[i] >= Real(0) && p.x[i] <= w && p.y[i] >= Real(0) && p.y[i] <= h;
+        ok &= p.x[i] >= Pos(0) && p.x[i] <= w && p.y[i] >= Pos(0) && p.y[i] <= h;
     }
     return ok;
 }

@@ -45,8 +45,9 @@ void computeSprites(const Snapshot& snapshot, const std::vector<double>& radius,
     std::size_t kept = 0;
     for (std::size_t i = 0; i < n; ++i) {
         const double x = mapping.pixelX(p[2 * i]), y = mapping.pixelY(p[2 * i + 1]);
+        if (!std::isfinite(x + y + radius[i])) continue; // gone (world.open) or broken: not drawn
         const double r = std::max(radius[i] * mapping.scale, kMinDiskRadiusPx);
-        if (!std::isfinite(x + y) || !(x + r > 0.0 && x - r < w && y + r > 0.0 && y - r < h)) continue; // culled
+        if (!(x + r > 0.0 && x - r < w && y + r > 0.0 && y - r < h)) continue; // culled
         std::uint32_t colour;
         if (colours.empty()) {
             // sqrt(x² + y²), not std::hypot: the speeds are far from overflow and hypot is ~10× slower.
@@ -154,8 +155,13 @@ void findContacts(const std::vector<double>& position, const std::vector<double>
     out.clear();
     const std::size_t n = radius.size();
     if (n < 2) return;
+    // Disks that left through an open side (world.open) have NaN positions: they take no part.
+    auto present = [&](std::size_t i) {
+        return std::isfinite(position[2 * i]) && std::isfinite(position[2 * i + 1]) && std::isfinite(radius[i]);
+    };
     double r_max = 0.0, x_min = std::numeric_limits<double>::infinity(), y_min = x_min, x_max = -x_min, y_max = -x_min;
     for (std::size_t i = 0; i < n; ++i) {
+        if (!present(i)) continue;
         r_max = std::max(r_max, radius[i]);
         x_min = std::min(x_min, position[2 * i]);
         x_max = std::max(x_max, position[2 * i]);
@@ -174,13 +180,15 @@ void findContacts(const std::vector<double>& position, const std::vector<double>
     std::vector<std::uint32_t> cell_of(n);
     scratch.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
     for (std::size_t i = 0; i < n; ++i) {
+        if (!present(i)) continue;
         const int cx = clampedCell(position[2 * i] - x_min, inv, nx), cy = clampedCell(position[2 * i + 1] - y_min, inv, ny);
         cell_of[i] = static_cast<std::uint32_t>(cy * nx + cx);
         ++scratch[cell_of[i] + 1];
     }
     for (std::size_t c = 1; c < scratch.size(); ++c) scratch[c] += scratch[c - 1];
     std::vector<std::uint32_t> sorted(n), fill(scratch.begin(), scratch.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+        if (present(i)) sorted[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
 
     auto touching = [&](std::uint32_t i, std::uint32_t j) {
         const double dx = position[2 * j] - position[2 * i], dy = position[2 * j + 1] - position[2 * i + 1];

@@ -102,8 +102,12 @@ std::vector<std::array<double, 4>> wallLines(const Scene& scene) {
 }
 
 void AutoScale::add(const std::vector<double>& values) {
-    if (values.empty()) return;
-    std::vector<double> v = values;
+    // Disks that left through an open side (world.open) have NaN values: not part of the scale.
+    std::vector<double> v;
+    v.reserve(values.size());
+    for (double x : values)
+        if (std::isfinite(x)) v.push_back(x);
+    if (v.empty()) return;
     const auto top = std::max_element(v.begin(), v.end());
     m_max = std::max(m_max, *top);
     const auto k = static_cast<std::ptrdiff_t>(std::floor(0.99 * static_cast<double>(v.size() - 1)));

@@ -1,15 +1,12 @@
 // [walls]: the world's edges as spring-dashpot contacts, on some or all sides; the table's
 // presence enables them.
 #include "io/scene/scene_tables.hpp"
-
-#include <algorithm>
+#include "io/scene/sides.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
 constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "sides"};
-// In the order of WallSettings::sides.
-constexpr std::string_view kSideNames[] = {"left", "right", "bottom", "top"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "walls");
@@ -21,23 +18,15 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         w.stiffness = in.positive(*n, t.path("stiffness"));
     if (const toml::node* n = t.get("damping")) w.damping = in.nonNegative(*n, t.path("damping"));
     if (const toml::node* n = t.get("clamp")) w.clamp = in.boolean(*n, t.path("clamp"));
-    if (const toml::node* n = t.get("sides")) {
-        const std::string key = t.path("sides");
-        const toml::array& a =
-            in.array(*n, key, "an array of \"left\", \"right\", \"bottom\", \"top\"");
-        if (a.empty()) in.fail(n, key, "must name at least one side; omit [walls] instead");
-        w.sides = {false, false, false, false};
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            const std::string ikey = indexed(key, i);
-            const std::string_view side = in.choice(*a.get(i), ikey, kSideNames);
-            const auto index = static_cast<std::size_t>(
-                std::find(std::begin(kSideNames), std::end(kSideNames), side) -
-                std::begin(kSideNames));
-            if (w.sides[index])
-                in.fail(a.get(i), ikey,
-                        std::string("\"") + std::string(side) + "\" is listed twice");
-            w.sides[index] = true;
-        }
+    if (const toml::node* n = t.get("sides"))
+        w.sides = readSides(in, *n, t.path("sides"), "must name at least one side; omit [walls] instead");
+    // A side is a wall or open (world.open), not both: world is read first (scene_tables.cpp).
+    for (std::size_t s = 0; s < 4; ++s) {
+        if (!(w.sides[s] && scene.open_sides[s])) continue;
+        const toml::node* at = t.get("sides");
+        in.fail(at ? at : t.table, t.path("sides"),
+                std::string("the ") + std::string(kSideNames[s]) + " side is open (world.open) and walled; " +
+                    (at ? "remove it from one of the two" : "list the walled sides in walls.sides"));
     }
 }
 
@@ -47,10 +36,7 @@ void write(TomlWriter& out, const Scene& scene) {
     out.real("stiffness", scene.walls.stiffness);
     out.real("damping", scene.walls.damping);
     out.boolean("clamp", scene.walls.clamp);
-    std::vector<std::string_view> sides;
-    for (std::size_t s = 0; s < 4; ++s)
-        if (scene.walls.sides[s]) sides.push_back(kSideNames[s]);
-    out.list("sides", sides, [](std::string_view s) { return quoteTomlString(s); });
+    out.list("sides", sideNames(scene.walls.sides), [](std::string_view s) { return quoteTomlString(s); });
 }
 
 } // namespace

@@ -1,10 +1,11 @@
-// [world]: the box the disks live in (required).
+// [world]: the box the disks live in (required), and its open sides.
 #include "io/scene/scene_tables.hpp"
+#include "io/scene/sides.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"size"};
+constexpr std::string_view kKeys[] = {"size", "open"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "world");
@@ -18,11 +19,15 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         in.fail(a.get(0), key, "width must be > 0, got " + num(scene.world_size[0]));
     if (!(scene.world_size[1] > 0.0))
         in.fail(a.get(1), key, "height must be > 0, got " + num(scene.world_size[1]));
+    if (const toml::node* n = t.get("open"))
+        scene.open_sides = readSides(in, *n, t.path("open"), "must name at least one side; omit world.open instead");
 }
 
 void write(TomlWriter& out, const Scene& scene) {
     out.header("world");
     out.raw("size", TomlWriter::tuple(scene.world_size));
+    if (scene.hasOpenSides())
+        out.list("open", sideNames(scene.open_sides), [](std::string_view s) { return quoteTomlString(s); });
 }
 
 } // namespace

@@ -31,7 +31,7 @@ for p in float32 mixed float64; do
   run "$scenes/determinism.toml" "$p" 400 "$all" 1,2 --set time.precision=$p
 done
 run "$scenes/uneven_pile.toml" float32 300 "$all" 1,2
-run "$scenes/gravity_only.toml" float32 20 tbb,openmp 1,2
+run "$scenes/gravity_only.toml" default 20 tbb,openmp 1,2 # no time.precision: the default (mixed since issue 12)
 run "$root/apps/scenes/default.toml" float32 3000 "$all" 1,2
 
 # The numerics variants (particles accuracy's), each in the precisions it runs in.

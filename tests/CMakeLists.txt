@@ -20,6 +20,7 @@ add_executable(core_tests
   physics/energy_test.cpp
   physics/statics_test.cpp
   physics/numerics_test.cpp
+  physics/precision_default_test.cpp
   effects/segments_test.cpp
 )
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})

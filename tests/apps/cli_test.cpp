@@ -1066,7 +1066,7 @@ TEST_F(Cli, AResumedRunReportsTheWholeRunsDeepestOverlapAndWarnings) {
 // Issue 14, item 14: an overlap just past the threshold reads as past it ("10.03 %", not "10 %
 // (warning above 10 %)").
 TEST_F(Cli, AnOverlapWarningShowsTheDigitsThatPutItAboveTheThreshold) {
-    const Result r = run("run " + quote(scene("bounce.toml", bounceScene())) + " --steps 3000 -q");
+    const Result r = run("run " + quote(scene("bounce.toml", bounceScene())) + " --steps 3000 -q --set time.precision=float32");
     ASSERT_EQ(r.status, 0) << r.all();
     const auto warnings = linesStartingWith(r.err, "particles: warning:");
     ASSERT_FALSE(warnings.empty()) << r.all();

@@ -293,7 +293,7 @@ TEST(SceneParser, MinimalSceneGetsEveryDefault) {
     EXPECT_EQ(s.world_size, (std::array<double, 2>{100.0, 50.0}));
     EXPECT_TRUE(s.time.dt_auto);
     EXPECT_EQ(s.time.steps, 1000);
-    EXPECT_EQ(s.time.precision, Precision::Float32);
+    EXPECT_EQ(s.time.precision, Precision::Mixed);
     EXPECT_EQ(s.time.dt_where.str(), "min.toml: time.dt");
 
     ASSERT_EQ(s.groups.size(), 1u);
@@ -649,7 +649,7 @@ const BadScene kBadScenes[] = {
     {"PrecisionTypo", withGroup("[time]\nprecision = \"float46\"\n"),
      {"bad.toml:6: time.precision: expected one of \"float32\", \"float64\", \"mixed\", got \"float46\"; did you mean \"float64\"?"}},
     {"MixedAbsolute", withGroup("[time]\nprecision = \"mixed\"\n[numerics]\nstate = \"absolute\"\n"),
-     {"bad.toml:8: numerics.state: \"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\" keeps only x in float64, not x_prev)"}},
+     {"bad.toml:8: numerics.state: \"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\", the default, keeps only x in float64, not x_prev)"}},
     {"EmptyWallSides", withGroup("[walls]\nsides = []\n"),
      {"bad.toml:6: walls.sides: must name at least one side; omit [walls] instead"}},
     {"UnknownWallSide", withGroup("[walls]\nsides = [\"left\", \"up\"]\n"),

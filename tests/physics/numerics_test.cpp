@@ -176,7 +176,7 @@ TEST(NumericsIntegrator, RestitutionIsTheSameForEveryIntegrator) {
 TEST(NumericsState, AbsoluteFloat32SwallowsGravityFarFromTheOrigin) {
     // H9: free fall from rest at y0 = 1000 for 1 s at dt = 1e-4 (a·dt² ≈ 1e-7 < ½ ulp(1000) ≈ 3e-5).
     auto drop = [](const std::string& state) {
-        const std::string t = "[world]\nsize = [10.0, 2000.0]\n[time]\ndt = 1e-4\n[[particles]]\nspawn = \"list\"\n"
+        const std::string t = "[world]\nsize = [10.0, 2000.0]\n[time]\ndt = 1e-4\nprecision = \"float32\"\n[[particles]]\nspawn = \"list\"\n"
                               "positions = [[5.0, 1000.0]]\n[gravity]\nacceleration = [0.0, -9.81]\n";
         TestWorld w = world(t, {"numerics.state=" + state});
         w->advance(10000);

@@ -52,7 +52,9 @@ struct TimeSettings {
     /// (unit: s) the run length as simulated time instead of a step count: stepsFor(dt) steps.
     /// Exclusive with `steps` in a file; a --set of one replaces the file's other (docs/scenes.md).
     std::optional<double> duration;
-    Precision precision = Precision::Float32;
+    /// "mixed" by default (float64 positions, float32 the rest): float32 positions far from the
+    /// origin are too coarse for the overlaps (docs/numerics.md H14); float32 is one option away.
+    Precision precision = Precision::Mixed;
     SourceLocation dt_where;
 
     /// The run length in steps for the step `dt` (unit: s): `steps`, or for a duration the whole

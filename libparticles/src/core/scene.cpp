@@ -43,8 +43,8 @@ const char* toString(StateForm state) { return state == StateForm::Absolute ? "a
 std::string stateConflict(Precision precision, StateForm state) {
     // The absolute form keeps x_prev in the state arrays, which "mixed" holds in float32.
     if (state == StateForm::Absolute && precision == Precision::Mixed)
-        return "\"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\" keeps only x in float64, "
-               "not x_prev)";
+        return "\"absolute\" needs time.precision = \"float32\" or \"float64\" (\"mixed\", the default, keeps only x in "
+               "float64, not x_prev)";
     return {};
 }
 const char* toString(DashpotVelocity velocity) {

@@ -1,5 +1,7 @@
-# particles::core — the engine. Links neither HDF5 nor OSMesa (docs/design.md).
-add_library(particles_core STATIC
+# particles::core — the engine. Links neither HDF5 nor OSMesa (docs/design.md). Static by
+# default; -DBUILD_SHARED_LIBS=ON makes the three libraries shared (docs/library.md).
+add_library(particles_core
+  src/core/build_info.cpp
   src/core/escape_report.cpp
   src/core/executor.cpp
   src/core/overlap_monitor.cpp
@@ -7,6 +9,7 @@ add_library(particles_core STATIC
   src/core/scene.cpp
   src/core/simulation.cpp
   src/core/spawn.cpp
+  src/core/state_hash.cpp
   src/core/time_step.cpp
   src/effects/attractor.cpp
   src/effects/contacts.cpp
@@ -38,9 +41,20 @@ add_library(particles_core STATIC
 )
 add_library(particles::core ALIAS particles_core)
 target_include_directories(particles_core
-  PUBLIC include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_link_libraries(particles_core PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
+# Build info (particles/build_info.hpp): the commit is read at every build, the rest at configure.
+set(particles_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(particles_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${particles_generated}/particles_git_commit.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${particles_generated}/particles_git_commit.hpp
+  COMMENT "" VERBATIM)
+add_dependencies(particles_core particles_git_commit)
+target_include_directories(particles_core PRIVATE ${particles_generated})
+set_source_files_properties(src/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PARTICLES_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";PARTICLES_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 if(PARTICLES_WITH_TBB)
   target_sources(particles_core PRIVATE src/exec/tbb.cpp)
   target_link_libraries(particles_core PRIVATE TBB::tbb)
@@ -63,12 +77,13 @@ if(PARTICLES_FORCE_SERIAL)
 endif()
 
 # particles::h5md — H5MD trajectories and checkpoints.
-add_library(particles_h5md STATIC
+add_library(particles_h5md
   src/io/h5md_writer.cpp
   src/io/h5md_reader.cpp
+  src/io/hdf5_version.cpp
 )
 add_library(particles::h5md ALIAS particles_h5md)
-target_include_directories(particles_h5md PUBLIC include PRIVATE src ${HDF5_INCLUDE_DIRS})
+target_include_directories(particles_h5md PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src ${HDF5_INCLUDE_DIRS})
 target_link_libraries(particles_h5md PUBLIC particles_core PRIVATE ${HDF5_C_LIBRARIES})
 target_compile_definitions(particles_h5md PRIVATE ${HDF5_DEFINITIONS})
 
@@ -95,13 +110,14 @@ if(PARTICLES_WITH_RENDER)
   find_package(ZLIB REQUIRED)
   find_package(Threads REQUIRED)
 
-  add_library(particles_render STATIC
+  add_library(particles_render
     src/render/colormap.cpp
     src/render/disk_layout.cpp
     src/render/frame_renderer.cpp
     src/render/frame_sinks.cpp
     src/render/gl_functions.cpp
     src/render/legend.cpp
+    src/render/mesa_version.cpp
     src/render/osmesa_context.cpp
     src/render/output_file.cpp
     src/render/png_writer.cpp
@@ -110,12 +126,22 @@ if(PARTICLES_WITH_RENDER)
   )
   add_library(particles::render ALIAS particles_render)
   target_include_directories(particles_render
-    PUBLIC include
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     PRIVATE src ${PARTICLES_GLCOREARB_DIR} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(particles_render
     PUBLIC particles_core
     PRIVATE ZLIB::ZLIB Threads::Threads ${HDF5_C_LIBRARIES})
   target_compile_definitions(particles_render PRIVATE ${HDF5_DEFINITIONS})
+  set(PARTICLES_OSMESA_PKGCONFIG "${OSMESA_FOUND}" PARENT_SCOPE) # for the package config (cmake/install.cmake)
+  # Mesa's own version: osmesa.pc carries the OSMesa library's (8.0.0), so ask Debian's package
+  # database for the Mesa release the library came from; else say what pkg-config knows.
+  execute_process(COMMAND dpkg-query -W -f=\${Version} libosmesa6
+    OUTPUT_VARIABLE PARTICLES_MESA_VERSION RESULT_VARIABLE dpkg_rc ERROR_QUIET)
+  if(NOT dpkg_rc EQUAL 0 OR NOT PARTICLES_MESA_VERSION)
+    set(PARTICLES_MESA_VERSION "unknown (osmesa ${OSMESA_VERSION})")
+  endif()
+  set_source_files_properties(src/render/mesa_version.cpp PROPERTIES
+    COMPILE_DEFINITIONS "PARTICLES_MESA_VERSION=\"${PARTICLES_MESA_VERSION}\"")
   if(OSMESA_FOUND)
     target_link_libraries(particles_render PRIVATE PkgConfig::OSMESA)
   else()
@@ -123,3 +149,27 @@ if(PARTICLES_WITH_RENDER)
     target_link_libraries(particles_render PRIVATE ${OSMESA_LIBRARY})
   endif()
 endif()
+
+# Only the public API (PARTICLES_API, include/particles/export.hpp) is visible outside the
+# libraries; a shared build exports nothing else (the version script also hides the std::
+# templates they instantiate). Position-independent code, so the static archives can go into a
+# consumer's shared library.
+set(particles_libraries particles_core particles_h5md)
+if(TARGET particles_render)
+  list(APPEND particles_libraries particles_render)
+endif()
+foreach(lib IN LISTS particles_libraries)
+  string(REPLACE "particles_" "" export_name ${lib})
+  set_target_properties(${lib} PROPERTIES
+    EXPORT_NAME ${export_name}
+    POSITION_INDEPENDENT_CODE ON
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  if(BUILD_SHARED_LIBS)
+    target_link_options(${lib} PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map")
+    set_property(TARGET ${lib} APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
+  endif()
+endforeach()
+set(PARTICLES_LIBRARIES ${particles_libraries} PARENT_SCOPE)

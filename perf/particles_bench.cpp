@@ -43,15 +43,6 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::uint64_t stateHash(const Snapshot& s) {
-    std::uint64_t h = 1469598103934665603ull; // FNV-1a over the raw bytes of positions and velocities
-    for (const auto* v : {&s.position, &s.velocity}) {
-        const auto* bytes = reinterpret_cast<const unsigned char*>(v->data());
-        for (std::size_t i = 0; i < v->size() * sizeof(double); ++i) h = (h ^ bytes[i]) * 1099511628211ull;
-    }
-    return h;
-}
-
 /// STREAM triad a[i] = b[i] + s·c[i] in double over arrays ≥ 4× the last-level cache, split into
 /// the same fixed chunks as the engine's passes; returns bytes/s counting 24 B per element.
 double triadBandwidth(Executor& executor, std::size_t n, int repeats) {

@@ -82,21 +82,6 @@ void expectSameSnapshot(const Snapshot& a, const Snapshot& b) {
     EXPECT_EQ(oa.contact_count, ob.contact_count);
 }
 
-/// FNV-1a over the raw bytes of the snapshot's positions and velocities.
-std::uint64_t stateHash(const Snapshot& s) {
-    std::uint64_t h = 1469598103934665603ull;
-    auto mix = [&h](const std::vector<double>& v) {
-        const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
-        for (std::size_t k = 0; k < v.size() * sizeof(double); ++k) {
-            h ^= bytes[k];
-            h *= 1099511628211ull;
-        }
-    };
-    mix(s.position);
-    mix(s.velocity);
-    return h;
-}
-
 struct FinalState {
     Snapshot snapshot;
     Checkpoint checkpoint;

@@ -288,6 +288,29 @@ TEST(SceneParser, FullSceneParsesToTheWrittenValues) {
     EXPECT_EQ(s.render.overlays, (std::vector<std::string>{"grid", "contacts"}));
 }
 
+TEST(SceneParser, ValidateSceneGivesASceneBuiltInCodeTheParsersMessages) {
+    Scene scene;
+    scene.source = "embed";
+    scene.world_size = {100.0, 50.0};
+    ParticleGroup group;
+    group.count = 10;
+    group.region = {0.0, 0.0, 100.0, 50.0};
+    scene.groups.push_back(group);
+    EXPECT_NO_THROW(validateScene(scene));
+    scene.groups[0].radius_min = scene.groups[0].radius_max = -1.0;
+    try {
+        validateScene(scene);
+        FAIL() << "expected ConfigError";
+    } catch (const ConfigError& e) {
+        EXPECT_THAT(std::string(e.what()), StartsWith("embed:"));
+        EXPECT_THAT(std::string(e.what()), HasSubstr(": particles[0].radius: must be > 0, got -1"));
+    }
+    scene.groups[0].radius_min = scene.groups[0].radius_max = 1.0;
+    scene.contacts.enabled = true;
+    scene.contacts.stiffness = 0.0;
+    EXPECT_THROW(validateScene(scene), ConfigError);
+}
+
 TEST(SceneParser, MinimalSceneGetsEveryDefault) {
     const Scene s = parseScene(kMinimal, "min.toml");
     EXPECT_EQ(s.world_size, (std::array<double, 2>{100.0, 50.0}));
@@ -872,15 +895,17 @@ TEST_F(SceneFile, ErrorsNameThePathAsGiven) {
     }
 }
 
-TEST_F(SceneFile, MissingFileIsAnIoError) {
+TEST_F(SceneFile, MissingFileIsAConfigErrorAndAFolderAnIoError) {
+    // A missing scene is bad usage (exit 2, issue 16); a file that exists but cannot be read is
+    // a failure of the machine (exit 1).
     const std::string path = (m_dir / "nope.toml").string();
     try {
         (void)loadScene(path);
-        FAIL() << "expected IoError";
-    } catch (const IoError& e) {
-        EXPECT_EQ(std::string(e.what()),
-                  "cannot read scene file '" + path + "': No such file or directory");
+        FAIL() << "expected ConfigError";
+    } catch (const ConfigError& e) {
+        EXPECT_EQ(std::string(e.what()), path + ": no such scene file");
     }
+    EXPECT_THROW((void)loadScene((m_dir / "nope" / "scene.toml").string()), ConfigError);
     EXPECT_THROW((void)loadScene(m_dir.string()), IoError); // a folder
 }
 

@@ -9,22 +9,24 @@
 #include <stdexcept>
 #include <string>
 
+#include "particles/export.hpp"
+
 namespace particles {
 
 /// A bad scene, option or definition. The message names the file, line and key.
-class ConfigError : public std::runtime_error {
+class PARTICLES_API ConfigError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
 };
 
 /// A file that cannot be read or written (HDF5, scene file, output folder).
-class IoError : public std::runtime_error {
+class PARTICLES_API IoError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
 };
 
 /// The simulation went unstable: a non-finite value or a particle outside the world.
-class SimulationError : public std::runtime_error {
+class PARTICLES_API SimulationError : public std::runtime_error {
 public:
     SimulationError(const std::string& message, std::int64_t particle_id, std::int64_t step)
         : std::runtime_error(message), m_particle_id(particle_id), m_step(step) {}

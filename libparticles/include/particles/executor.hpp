@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "particles/export.hpp"
+
 namespace particles {
 
 /// A non-owning reference to a callable `void(int task_index)`: no allocation per phase.
@@ -31,7 +33,7 @@ private:
     void (*m_call)(void*, int);
 };
 
-class Executor {
+class PARTICLES_API Executor {
 public:
     virtual ~Executor() = default;
     /// Number of worker threads this executor uses (1 for serial).
@@ -49,10 +51,10 @@ public:
 };
 
 /// Backends compiled into this build, in order of preference (tbb, openmp, serial).
-std::vector<std::string> availableBackends();
+PARTICLES_API std::vector<std::string> availableBackends();
 
 /// Makes an executor. threads = 0 means "all hardware threads". Throws ConfigError for an unknown
 /// or not-compiled backend or a negative thread count.
-std::unique_ptr<Executor> makeExecutor(std::string_view backend, int threads);
+PARTICLES_API std::unique_ptr<Executor> makeExecutor(std::string_view backend, int threads);
 
 } // namespace particles

@@ -1,40 +1,41 @@
 #pragma once
-/// H5MD 1.1 trajectories (target particles::h5md; the core does not link HDF5).
-///
-/// Layout (docs/design.md, "Trajectory file"):
-///   /h5md                      version = [1, 1]; author/name; creator/name = "particles", version
-///   /particles/all/box         dimension = 2, boundary = ["none", "none"], edges = [W, H]
-///   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable; float64,
-///                              or float32, optionally shuffled and deflated: RunParameters::storage)
-///   /particles/all/velocity    likewise
-///   /particles/all/id, radius, mass     fixed per particle, id order
-///   /particles/all@frames      the number of complete frames; rows past it (a run killed in the
-///                              middle of a frame) are not part of the trajectory
-///   /observables/<name>        step, time, value [frames] for kinetic_energy, potential_energy,
-///                              total_energy, max_overlap, contact_count
-///   /parameters                scene (resolved TOML text), program_version, backend, threads, dt
-///   /checkpoint                the exact engine state at the last frame (for --resume), in two
-///                              slots written alternately: slot0, slot1 each hold @step, @time,
-///                              @dt, @precision_bits and id, x, y, dx, dy, ax, ay, radius,
-///                              inv_mass [N], and the overlap monitor's record
-///                              (@overlap_deepest, @overlap_deepest_step, @overlap_warned,
-///                              @overlap_steps_over; absent in earlier files: zero);
-///                              /checkpoint@slot names the slot last committed
-///                              (written only once that slot is complete and flushed), and its
-///                              @step, @time, @dt, @precision_bits mirror the slot's; /checkpoint/
-///                              {id, x, …} are soft links into it (through /checkpoint/current)
-/// Every frame is flushed: a run killed at any moment leaves a file readable up to its last
-/// complete frame, with a checkpoint of a complete step (see h5md_writer.cpp for how). The objects
-/// are in the HDF5 1.10 formats under a version 2 superblock, with paged file space (4 KiB pages,
-/// so that a kill cannot tear an object header): reading takes HDF5 1.10.1 or later. Other
-/// programs may read the file while it is written (the writer shares its lock with readers;
-/// detail::shareWriteLock in io/hdf5_handle.hpp), and the readers here try again when they catch
-/// the file in the middle of a flush.
+// H5MD 1.1 trajectories (target particles::h5md; the core does not link HDF5).
+//
+// Layout (docs/design.md, "Trajectory file"):
+//   /h5md                      version = [1, 1]; author/name; creator/name = "particles", version
+//   /particles/all/box         dimension = 2, boundary = ["none", "none"], edges = [W, H]
+//   /particles/all/position    step, time, value [frames, N, 2] (chunked, extendable; float64,
+//                              or float32, optionally shuffled and deflated: RunParameters::storage)
+//   /particles/all/velocity    likewise
+//   /particles/all/id, radius, mass     fixed per particle, id order
+//   /particles/all@frames      the number of complete frames; rows past it (a run killed in the
+//                              middle of a frame) are not part of the trajectory
+//   /observables/<name>        step, time, value [frames] for kinetic_energy, potential_energy,
+//                              total_energy, max_overlap, contact_count
+//   /parameters                scene (resolved TOML text), program_version, backend, threads, dt
+//   /checkpoint                the exact engine state at the last frame (for --resume), in two
+//                              slots written alternately: slot0, slot1 each hold @step, @time,
+//                              @dt, @precision_bits and id, x, y, dx, dy, ax, ay, radius,
+//                              inv_mass [N], and the overlap monitor's record
+//                              (@overlap_deepest, @overlap_deepest_step, @overlap_warned,
+//                              @overlap_steps_over; absent in earlier files: zero);
+//                              /checkpoint@slot names the slot last committed
+//                              (written only once that slot is complete and flushed), and its
+//                              @step, @time, @dt, @precision_bits mirror the slot's; /checkpoint/
+//                              {id, x, …} are soft links into it (through /checkpoint/current)
+// Every frame is flushed: a run killed at any moment leaves a file readable up to its last
+// complete frame, with a checkpoint of a complete step (see h5md_writer.cpp for how). The objects
+// are in the HDF5 1.10 formats under a version 2 superblock, with paged file space (4 KiB pages,
+// so that a kill cannot tear an object header): reading takes HDF5 1.10.1 or later. Other
+// programs may read the file while it is written (the writer shares its lock with readers;
+// detail::shareWriteLock in io/hdf5_handle.hpp), and the readers here try again when they catch
+// the file in the middle of a flush.
 
 #include <cstdint>
 #include <memory>
 #include <string>
 
+#include "particles/build_info.hpp"
 #include "particles/simulation.hpp"
 
 namespace particles {
@@ -47,7 +48,7 @@ struct FrameStorage {
     bool float32 = false;  ///< float32 values (rounded to nearest) instead of float64
     static constexpr int kDeflateLevel = 1; ///< zlib's level: measured in docs/run.md
 };
-FrameStorage frameStorage(const OutputSettings& output);
+PARTICLES_API FrameStorage frameStorage(const OutputSettings& output);
 
 struct RunParameters {
     std::string scene_toml;   ///< sceneToToml() of the resolved scene
@@ -57,9 +58,12 @@ struct RunParameters {
     std::array<double, 2> box{0.0, 0.0};
     /// Used by H5mdWriter::create() (the file itself then says it: the datasets' type and filters).
     FrameStorage storage;
+    /// Written as string attributes of /h5md/creator beside name and version (the program's
+    /// build info: `particles --version`'s fields); not read back.
+    std::vector<BuildField> build_info;
 };
 
-class H5mdWriter {
+class PARTICLES_API H5mdWriter {
 public:
     /// Creates (or replaces) a trajectory file. Throws IoError.
     static std::unique_ptr<H5mdWriter> create(const std::string& path, const RunParameters& parameters,
@@ -82,11 +86,14 @@ struct ResumeData {
     RunParameters parameters;
     Checkpoint checkpoint;
 };
+/// The HDF5 library this program runs with ("1.10.8").
+PARTICLES_API std::string hdf5Version();
+
 /// Throws IoError if the file is not a particles trajectory with a checkpoint.
-ResumeData readResumeData(const std::string& path);
+PARTICLES_API ResumeData readResumeData(const std::string& path);
 
 /// The last frame of any H5MD file (ours or another writer's): positions from
-/// /particles/<first group>/position, velocity/radius/mass when present. Throws IoError.
-LoadedFrame readLastFrame(const std::string& path);
+/// `/particles/<first group>/position`, velocity/radius/mass when present. Throws IoError.
+PARTICLES_API LoadedFrame readLastFrame(const std::string& path);
 
 } // namespace particles

@@ -81,12 +81,16 @@ struct FramePalette {
 /// Smallest drawn disk radius (unit: px): √2/2, so a disk covers at least the pixel its centre
 /// falls in.
 inline constexpr double kMinDiskRadiusPx = 0.7072;
+/// The Mesa release this library was built against (Debian's libosmesa6 version, e.g.
+/// "22.3.6-1+deb12u2"; "unknown (osmesa X)" where the package database does not say).
+PARTICLES_API std::string mesaVersion();
+
 /// Width of an outline, measured inward from the disk's edge (unit: px).
 inline constexpr double kOutlineWidthPx = 1.0;
 
 /// A colour map: fraction of the scale in [0, 1] → colour, sampled into kSamples 8-bit entries,
 /// with the frame colours that go with it (FramePalette).
-class Colormap {
+class PARTICLES_API Colormap {
 public:
     static constexpr int kSamples = 1024;
     /// "heat" (the seed's blue → green → yellow → red, linear between equally spaced stops) or
@@ -122,7 +126,7 @@ private:
 };
 
 /// World → image pixel mapping (see the file comment).
-struct FrameMapping {
+struct PARTICLES_API FrameMapping {
     double scale = 1.0;        ///< pixels per world unit
     double offset_x = 0.0;     ///< pixel x of world x = 0
     double offset_y = 0.0;     ///< pixel y (down) of world y = world height
@@ -137,7 +141,7 @@ struct FrameMapping {
 };
 
 /// An RGBA image, 8 bits per channel, rows from the top, no padding.
-struct Image {
+struct PARTICLES_API Image {
     int width = 0, height = 0;
     std::vector<std::uint8_t> rgba;
 
@@ -152,9 +156,9 @@ enum class DiskMethod {
     Points,  ///< one GL_POINTS sprite per disk, sorted by screen tile; circle by discard
     Binned,  ///< disks counting-sorted into screen cells on the CPU; one full-screen pass
 };
-const char* toString(DiskMethod method);
+PARTICLES_API const char* toString(DiskMethod method);
 /// "auto", "points", "binned"; throws ConfigError otherwise.
-DiskMethod diskMethodFromString(std::string_view name);
+PARTICLES_API DiskMethod diskMethodFromString(std::string_view name);
 
 /// What a disk's colour shows (render.color_by, `--color-by`); the legend is titled by it.
 enum class ColorBy {
@@ -163,9 +167,9 @@ enum class ColorBy {
     Id,    ///< the disk's id on [0, N − 1]: where the disks of one region went
     Force, ///< |F| on [0, max_force] (unit: N): the frame's force values (FrameRenderer::render)
 };
-const char* toString(ColorBy by);
+PARTICLES_API const char* toString(ColorBy by);
 /// "speed", "group", "id", "force"; throws ConfigError otherwise (naming `what`, e.g. the option).
-ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
+PARTICLES_API ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
 
 struct RenderOptions {
     int width = 1280;                 ///< (unit: px) 1…16384
@@ -186,7 +190,7 @@ struct RenderOptions {
 /// The automatic width of RenderSubject::lines (unit: px): 2 at 1280 × 720, in proportion to the
 /// frame's smaller side (1 at 360, 3 at 1080, 6 at 2160), rounded to whole pixels so that a wall
 /// along a pixel edge covers whole columns or rows; at least 1.
-double autoLineWidth(int width, int height);
+PARTICLES_API double autoLineWidth(int width, int height);
 
 /// What stays the same from frame to frame.
 struct RenderSubject {
@@ -205,15 +209,15 @@ struct RenderSubject {
 /// order (spawn.cpp), group k holding its `count` disks (a list: its positions). A file group
 /// without a count takes what is left of `particles`, when it is the only such group. Throws
 /// ConfigError when the sizes cannot be known or do not add up to `particles`.
-std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles);
+PARTICLES_API std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles);
 
 /// The scene's box walls as RenderSubject::lines: one per side in walls.sides (left x = 0, right
 /// x = W, bottom y = 0, top y = H, each the whole side), none when walls are not enabled.
-std::vector<std::array<double, 4>> wallLines(const Scene& scene);
+PARTICLES_API std::vector<std::array<double, 4>> wallLines(const Scene& scene);
 
 /// The engine's hash grid (HashGrid::configure): cells of side ≥ 2·r_max, at most
 /// max(4N, 1024) of them, whole cells filling the world.
-struct GridGeometry {
+struct PARTICLES_API GridGeometry {
     int cells_x = 0, cells_y = 0;
     double cell_x = 0.0, cell_y = 0.0; ///< (unit: m)
     static GridGeometry ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius);
@@ -226,7 +230,7 @@ struct RenderTimes {
     double legend = 0.0;   ///< CPU: colour bar and time drawn into the read-back image
 };
 
-class FrameRenderer {
+class PARTICLES_API FrameRenderer {
 public:
     /// Creates the offscreen context (OSMesa core profile 3.3) and the GL objects. Throws
     /// ConfigError for bad options, IoError when no context can be made.
@@ -250,7 +254,7 @@ public:
 /// The automatic colour scale (render.max_speed = "auto"; the force scale of ColorBy::Force): the
 /// 99th percentile of the values over the frames given, rounded up to 1, 2, 2.5 or 5 × 10^k; the
 /// largest value when that is 0; 1 when every value is 0. Which frames: scaleWindowEnd().
-class AutoScale {
+class PARTICLES_API AutoScale {
 public:
     /// One frame's values (speeds, forces), any order.
     void add(const std::vector<double>& values);
@@ -272,23 +276,23 @@ private:
 /// the run. Returns how many of `times` (the frames' times, increasing) are in it.
 inline constexpr double kAutoScaleFraction = 0.1;
 inline constexpr std::size_t kAutoScaleMinFrames = 2;
-std::size_t scaleWindowFrames(const std::vector<double>& times);
+PARTICLES_API std::size_t scaleWindowFrames(const std::vector<double>& times);
 /// Smallest of 1, 2, 2.5, 5 × 10^k that is ≥ value (value > 0).
-double niceCeil(double value);
+PARTICLES_API double niceCeil(double value);
 
 /// The attractor's position at time t: linear between keyframes, held before the first and
 /// after the last (as the engine moves it).
-std::array<double, 2> attractorPosition(const AttractorSettings& attractor, double time);
+PARTICLES_API std::array<double, 2> attractorPosition(const AttractorSettings& attractor, double time);
 
 // --- output --------------------------------------------------------------------------------
 
 /// Writes `image` as an 8-bit RGB PNG (zlib `level` 0…9), through a temporary file in the same
 /// folder renamed at the end: `path` is whole or absent. Throws IoError.
-void writePng(const std::string& path, const Image& image, int level = 6);
+PARTICLES_API void writePng(const std::string& path, const Image& image, int level = 6);
 
 /// Where frames go: PNG files or an ffmpeg pipe. Nothing appears under the final name before
 /// finish(); abort() (and the destructor of an unfinished sink) removes what was written.
-class FrameSink {
+class PARTICLES_API FrameSink {
 public:
     virtual ~FrameSink() = default;
     /// Queues a copy of the frame; the encoding runs on the sink's thread while the caller goes
@@ -312,17 +316,17 @@ struct VideoOptions {
 };
 /// Starts ffmpeg (raw RGBA on its stdin → H.264 yuv420p MP4 in a temporary file). Throws
 /// ConfigError for an odd size, IoError when ffmpeg is not found or cannot start.
-std::unique_ptr<FrameSink> openVideo(const VideoOptions& options);
+PARTICLES_API std::unique_ptr<FrameSink> openVideo(const VideoOptions& options);
 
 /// PNG files DIR/frame_000000.png, … (created, with the folder, as frames come; each file
 /// appears whole). `level` as writePng.
-std::unique_ptr<FrameSink> openPngSequence(const std::string& directory, int level = 1);
+PARTICLES_API std::unique_ptr<FrameSink> openPngSequence(const std::string& directory, int level = 1);
 /// The file name of frame `index` in a PNG sequence.
-std::string pngSequenceName(std::int64_t index);
+PARTICLES_API std::string pngSequenceName(std::int64_t index);
 
 /// Full path of `program` found on PATH (or `program` itself when it holds a '/' and is
 /// executable); empty when there is none.
-std::string findProgram(const std::string& program);
+PARTICLES_API std::string findProgram(const std::string& program);
 
 // --- input ---------------------------------------------------------------------------------
 
@@ -330,7 +334,7 @@ std::string findProgram(const std::string& program);
 /// position [frames, N, 2] and its step and time, velocity when stored (else every disk is at
 /// rest), radius [N] (required), box/edges; /parameters/scene when written by `particles run`.
 /// HDF5 is read here, in particles::render, through particles::h5md's internal helpers.
-class TrajectoryReader {
+class PARTICLES_API TrajectoryReader {
 public:
     /// Throws IoError: missing file, not HDF5, not H5MD, or no radius.
     static std::unique_ptr<TrajectoryReader> open(const std::string& path);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "particles/export.hpp"
 #include "particles/segment.hpp"
 #include "particles/source_location.hpp"
 
@@ -45,7 +46,7 @@ struct ParticleGroup {
     SourceLocation where;              ///< the group's table, for errors found at spawn time
 };
 
-struct TimeSettings {
+struct PARTICLES_API TimeSettings {
     bool dt_auto = true;               ///< dt from the stiffest, lightest contact (docs/numerics.md §1.4)
     double dt = 0.0;                   ///< (unit: s) used when dt_auto is false
     std::int64_t steps = 1000;         ///< default run length (unused when `duration` is set)
@@ -193,7 +194,7 @@ struct Scene {
 
 /// Parses and validates a scene file, then applies `overrides` ("dotted.key=value", as --set).
 /// Throws ConfigError naming file, line and key (with a "did you mean" for unknown keys), or
-/// IoError when the file cannot be read. Relative paths in the scene (particles.file) are resolved
+/// "<path>: no such scene file" when it does not exist; IoError when it exists but cannot be read. Relative paths in the scene (particles.file) are resolved
 /// against the file's folder; Scene::source is `path` as given.
 ///
 /// Every ConfigError reads "<file>:<line>: <dotted key>: <what is wrong>", e.g.
@@ -206,11 +207,11 @@ struct Scene {
 /// (time.precision=float64). A missing table is created (gravity.acceleration=[0,-1] enables
 /// gravity). A group is picked by particles[i].key or particles.i.key; particles.key means the only
 /// group. An element of an array can be set too: world.size[0]=500.
-Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
+PARTICLES_API Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// The same from text; `source_name` is used in messages and `base_dir` for relative paths
 /// (group files are stored absolute and normalised; whether they exist is checked at spawn time).
-Scene parseScene(const std::string& toml_text, const std::string& source_name,
+PARTICLES_API Scene parseScene(const std::string& toml_text, const std::string& source_name,
                  const std::vector<std::string>& overrides = {}, const std::string& base_dir = ".");
 
 /// The resolved scene (every default filled in) as TOML text. parseScene() of this text gives
@@ -218,18 +219,28 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
 /// Sections come in docs/design.md's order; disabled effects are absent; dt and max_speed are "auto"
 /// or their number; group files are absolute. Keys that only take a value > 0 and whose default
 /// means "automatic" (particles.spacing = 0, a file group's count = 0) are written as absent.
-std::string sceneToToml(const Scene& scene);
+PARTICLES_API std::string sceneToToml(const Scene& scene);
+
+/// Checks a Scene built in code as a scene file is checked: the parser's rules and messages
+/// ("<source>:<line>: particles[0].radius: must be > 0, got -1"), applied to sceneToToml() of it,
+/// so the line is that of the resolved text and the key names the field. Throws ConfigError.
+/// Simulation::create() makes only the engine's own checks (dt, spawn, placement).
+PARTICLES_API void validateScene(const Scene& scene);
+
+/// Every dotted key a scene file (or --set) may hold, table by table in the order of the resolved
+/// scene: "world.size", "time.dt", …, "particles.count", … (the keys of every spawn kind).
+PARTICLES_API std::vector<std::string> sceneKeys();
 
 /// Why numerics.state cannot run in this precision ("" when it can). One rule for the parser,
 /// which names the file, line and key, and for Simulation::create, which gets Scenes built in code.
-std::string stateConflict(Precision precision, StateForm state);
+PARTICLES_API std::string stateConflict(Precision precision, StateForm state);
 
-const char* toString(SpawnKind kind);
-const char* toString(Precision precision);
-const char* toString(StateForm state);
-const char* toString(DashpotVelocity velocity);
-const char* toString(SqrtMode mode);
-const char* toString(CollisionResponse response);
-const char* toString(Integrator integrator);
+PARTICLES_API const char* toString(SpawnKind kind);
+PARTICLES_API const char* toString(Precision precision);
+PARTICLES_API const char* toString(StateForm state);
+PARTICLES_API const char* toString(DashpotVelocity velocity);
+PARTICLES_API const char* toString(SqrtMode mode);
+PARTICLES_API const char* toString(CollisionResponse response);
+PARTICLES_API const char* toString(Integrator integrator);
 
 } // namespace particles

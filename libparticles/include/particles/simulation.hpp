@@ -36,6 +36,11 @@ struct Snapshot {
     Observables observables;
 };
 
+/// FNV-1a (64 bits) over the raw bytes of the snapshot's positions, then its velocities: the
+/// "state hash" that `particles run` prints and that perf/hash_matrix.sh compares. Equal hashes
+/// mean bitwise-equal states on the same platform.
+PARTICLES_API std::uint64_t stateHash(const Snapshot& snapshot);
+
 /// Per-particle constants in id order.
 struct ParticleConstants {
     std::vector<double> radius;
@@ -70,7 +75,7 @@ struct Checkpoint {
 };
 
 /// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.
-struct RelaxReport {
+struct PARTICLES_API RelaxReport {
     bool ran = false;
     bool converged = false;
     std::int64_t steps = 0;
@@ -160,7 +165,7 @@ struct TaskRunProfile {
 /// timed with steady_clock; scratch is indexed by task (stripe or chunk), never by thread, and the
 /// thread that ran each task is mapped to a slot only after the run, on the calling thread. The
 /// physics is untouched: results stay bitwise identical with the profile on or off.
-struct ExecutionProfile {
+struct PARTICLES_API ExecutionProfile {
     std::int64_t steps = 0;              ///< steps profiled
     int concurrency = 0;                 ///< executor.concurrency(): the threads it was made with
     int threads_seen = 0;                ///< distinct threads that ran at least one task
@@ -183,7 +188,7 @@ struct SimulationOptions {
     const Checkpoint* resume_from = nullptr;
 };
 
-class Simulation {
+class PARTICLES_API Simulation {
 public:
     virtual ~Simulation() = default;
 
@@ -254,6 +259,6 @@ public:
 
 /// Estimates engine memory for a scene before building it (for `info` and a refusal to start a
 /// run that cannot fit).
-std::size_t estimateMemoryBytes(const Scene& scene);
+PARTICLES_API std::size_t estimateMemoryBytes(const Scene& scene);
 
 } // namespace particles

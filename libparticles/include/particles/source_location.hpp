@@ -4,12 +4,14 @@
 
 #include <string>
 
+#include "particles/export.hpp"
+
 namespace particles {
 
 /// Where a value came from, for error messages raised after parsing (at spawn time, say).
 /// A value that came from a `--set` override has file "--set KEY=VALUE" (the override as given)
 /// and line 0, so messages name the override instead of a line of the file.
-struct SourceLocation {
+struct PARTICLES_API SourceLocation {
     std::string file;  ///< scene file path as given, or "--set KEY=VALUE"
     int line = 0;      ///< 1-based; 0 when unknown or from --set
     std::string key;   ///< dotted key, e.g. "particles[1].file"

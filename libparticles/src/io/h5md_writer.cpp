@@ -486,6 +486,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     createGroup(context, f, "/h5md/creator");
     writeStringAttribute(context, f, "/h5md/creator", "name", "particles");
     writeStringAttribute(context, f, "/h5md/creator", "version", kVersion);
+    for (const auto& [key, value] : parameters.build_info)
+        if (key != "name" && key != "version") writeStringAttribute(context, f, "/h5md/creator", key.c_str(), value);
 
     // /particles/all and its box
     createGroup(context, f, "/particles");

@@ -303,10 +303,18 @@ Scene parseScene(const std::string& toml_text, const std::string& source_name,
     return scene;
 }
 
+void validateScene(const Scene& scene) {
+    (void)parseScene(sceneToToml(scene), scene.source.empty() ? "scene" : scene.source, {},
+                     scene.base_dir.empty() ? "." : scene.base_dir);
+}
+
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {
     std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (file == nullptr)
+    if (file == nullptr) {
+        // No such file is a mistake on the command line (exit 2), not a failing disk (exit 1).
+        if (errno == ENOENT || errno == ENOTDIR) throw ConfigError(path + ": no such scene file");
         throw IoError("cannot read scene file '" + path + "': " + std::strerror(errno));
+    }
     std::string text;
     char buf[65536];
     errno = 0;

@@ -65,3 +65,14 @@ const SceneTable* findSceneTable(std::string_view name) {
 }
 
 } // namespace particles::detail::scene_io
+
+namespace particles {
+
+std::vector<std::string> sceneKeys() {
+    std::vector<std::string> keys;
+    for (const auto* table : detail::scene_io::sceneTables())
+        for (const std::string_view key : table->keys) keys.push_back(std::string(table->name) + "." + std::string(key));
+    return keys;
+}
+
+} // namespace particles

@@ -1,0 +1,7 @@
+#include "particles/render.hpp"
+
+namespace particles {
+
+std::string mesaVersion() { return PARTICLES_MESA_VERSION; }
+
+} // namespace particles

@@ -39,6 +39,8 @@ struct RunArgs {
     std::string output;
     std::string resume;
     bool quiet = false;
+    std::string metrics;                 ///< --metrics FILE.json: the end-of-run record
+    std::string progress_every = "10%";  ///< --progress-every: seconds ("30s") or percent ("10%")
 };
 int runCommand(const RunArgs& args);
 

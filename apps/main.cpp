@@ -7,7 +7,10 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include "bash_completion.hpp"
+#include "build_info.hpp"
 #include "commands.hpp"
+#include "option_suggestions.hpp"
 #include "particles/particles.hpp"
 
 namespace particles::app {
@@ -35,7 +38,11 @@ Subcommand addRunCommand(CLI::App& app) {
     cmd->add_option("-o,--output", args->output, "trajectory file (H5MD); default: output.trajectory");
     cmd->add_option("--every", args->every, "steps between frames (default: output.every)");
     cmd->add_option("--resume", args->resume, "continue the run stored in this trajectory, bit for bit");
-    cmd->add_flag("-q,--quiet", args->quiet, "no summary, no progress bar");
+    cmd->add_flag("-q,--quiet", args->quiet, "no summary, no progress bar or progress lines");
+    cmd->add_option("--metrics", args->metrics, "write the end-of-run record as JSON (docs/run.md)");
+    cmd->add_option("--progress-every", args->progress_every,
+                    "when stderr is not a terminal: a progress line every N seconds (30s) or K % of the steps (10%)")
+        ->capture_default_str();
     return {cmd, [args] { return runCommand(*args); }};
 }
 
@@ -54,13 +61,17 @@ int main(int argc, char** argv) {
     using namespace particles::app;
     CLI::App app{"particles: parallel 2D disk simulations (spring-dashpot contacts on a striped grid)"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", std::string(kVersion));
+    app.set_version_flag("--version", [] { return versionText(); },
+                         "the version and the build: commit, compiler, backends, libraries");
 
     const std::vector<Subcommand> subcommands = {
         addRunCommand(app), addInfoCommand(app), addRenderCommand(app), addSweepCommand(app), addScaleCommand(app),
         addAccuracyCommand(app),
     };
 
+    // Hidden: the build writes the installed bash completion with it (apps/bash_completion.hpp).
+    app.add_flag_callback("--bash-completion", [&app] { throw CLI::CallForVersion(bashCompletion(app), 0); })
+        ->group("");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -71,6 +82,9 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         app.exit(e);
+        const auto chosen = app.get_subcommands();
+        for (const auto& hint : optionSuggestions(chosen.empty() ? app : *chosen.back(), argc, argv))
+            fmt::print(stderr, "particles: {}\n", hint);
         return 2;
     }
 

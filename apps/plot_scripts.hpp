@@ -11,16 +11,19 @@
 
 namespace particles::app {
 
-/// scripts/<name>: $<env_var>, else beside an installed binary (../share/particles/), else in a
-/// source tree above the binary (build/<dir>/apps/particles). Empty when not found.
+/// scripts/<name>: $<env_var>, else beside an installed binary (../share/particles/scripts/,
+/// cmake/install.cmake), else in a source tree above the binary (build/<dir>/apps/particles).
+/// Empty when not found.
 inline std::filesystem::path findScript(const std::string& name, const char* env_var) {
     namespace fs = std::filesystem;
     if (const char* env = std::getenv(env_var)) return env;
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     if (ec) return {};
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "particles" / name;
-    if (fs::exists(installed, ec)) return installed;
+#ifdef PARTICLES_INSTALLED_SCRIPTS
+    const fs::path installed = exe.parent_path() / PARTICLES_INSTALLED_SCRIPTS / name;
+    if (fs::exists(installed, ec)) return installed.lexically_normal();
+#endif
     for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.parent_path(); dir = dir.parent_path()) {
         const fs::path candidate = dir / "scripts" / name;
         if (fs::exists(candidate, ec)) return candidate;

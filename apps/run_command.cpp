@@ -7,9 +7,13 @@
 
 #include <fmt/core.h>
 
+#include "build_info.hpp"
 #include "commands.hpp"
 #include "engine_setup.hpp"
 #include "particles/h5md.hpp"
+#include "progress_log.hpp"
+#include "run_metrics.hpp"
+#include "sweep/final_metrics.hpp"
 #include "terminal.hpp"
 
 namespace particles::app {
@@ -46,21 +50,25 @@ std::string physicsText(Scene scene) {
     return text;
 }
 
+/// The phase table: one row per stage of the pipeline, in step order, named as the engine names
+/// them, then output and other (the rest of the wall time).
+std::vector<std::pair<std::string, double>> phaseRows(const PhaseTimes& t, double wall, double output_s) {
+    std::vector<std::pair<std::string, double>> rows;
+    for (const auto& phase : t.phases) rows.emplace_back(phase.name == "grid" ? "grid/sort" : phase.name, phase.seconds);
+    rows.emplace_back("output", output_s);
+    rows.emplace_back("other", std::max(0.0, wall - (t.sum() + output_s)));
+    return rows;
+}
+
 void printSummary(const Simulation& sim, const Executor& executor, std::int64_t steps, double wall, double output_s,
-                  const std::string& trajectory, std::int64_t frames) {
+                  const std::string& trajectory, std::int64_t frames, std::uint64_t state_hash) {
     const auto& t = sim.phaseTimes();
     const double particle_steps = static_cast<double>(sim.particleCount()) * static_cast<double>(steps);
     fmt::print("particles run: {} particles, {} steps to step {} (t = {:.6g} s), dt = {:.4g} s, {} x {} threads\n",
                sim.particleCount(), steps, sim.step(), sim.time(), sim.dt(), executor.name(), executor.concurrency());
     fmt::print("wall time {:.3f} s, {:.4g} particle-steps/s\n", wall, wall > 0 ? particle_steps / wall : 0.0);
-    // One row per stage of the pipeline, in step order, named as the engine names them.
-    const double other = std::max(0.0, wall - (t.sum() + output_s));
-    std::vector<std::pair<std::string, double>> rows;
-    for (const auto& phase : t.phases) rows.emplace_back(phase.name == "grid" ? "grid/sort" : phase.name, phase.seconds);
-    rows.emplace_back("output", output_s);
-    rows.emplace_back("other", other);
     fmt::print("{:<10} {:>10} {:>7}\n", "phase", "seconds", "%");
-    for (const auto& [name, seconds] : rows)
+    for (const auto& [name, seconds] : phaseRows(t, wall, output_s))
         fmt::print("{:<10} {:>10.4f} {:>6.1f}%\n", name, seconds, wall > 0 ? 100.0 * seconds / wall : 0.0);
     const Observables o = sim.observables();
     fmt::print("final: kinetic energy {:.6g} J, total energy {:.6g} J, max overlap {:.4g} m, {} contacts\n",
@@ -71,6 +79,7 @@ void printSummary(const Simulation& sim, const Executor& executor, std::int64_t 
                    "for 1 %)\n",
                    sim.maxOverlapSeen(), 100.0 * sim.maxOverlapSeen() / ts.radius_min, sim.maxOverlapStep(), ts.design_speed);
     if (sim.relaxReport().ran) fmt::print("{}\n", sim.relaxReport().summary());
+    fmt::print("state hash: {:016x}\n", state_hash);
     if (!trajectory.empty()) fmt::print("trajectory: {} ({} frames)\n", trajectory, frames);
 }
 
@@ -101,6 +110,14 @@ int runCommand(const RunArgs& args) {
     }
     const std::string trajectory = resuming ? args.resume : (!args.output.empty() ? args.output : scene.output.trajectory);
     if (args.steps && *args.steps < 0) throw ConfigError("--steps: must be >= 0");
+    const ProgressEvery progress_every = parseProgressEvery(args.progress_every);
+    if (!args.metrics.empty()) {
+        std::error_code ec;
+        for (const std::string& other : {args.scene, trajectory})
+            if (!other.empty() && (other == args.metrics || std::filesystem::equivalent(other, args.metrics, ec)))
+                throw ConfigError("--metrics " + args.metrics + ": is also " +
+                                  (other == trajectory ? "the trajectory" : "the scene") + " of this run");
+    }
 
     if (!trajectory.empty() && !resuming) {
         // The output is replaced: it must not be one of this run's own inputs.
@@ -116,10 +133,15 @@ int runCommand(const RunArgs& args) {
     auto executor = makeExecutorFromArgs(args.engine);
     SimulationOptions options = simulationOptions(args.engine);
     if (resuming) options.resume_from = &resume.checkpoint;
+    RunMetrics metrics;
+    const auto warn = [&metrics](const std::vector<std::string>& warnings) {
+        printWarnings(warnings);
+        metrics.warnings.insert(metrics.warnings.end(), warnings.begin(), warnings.end());
+    };
     std::vector<std::string> warnings;
     auto sim = Simulation::create(scene, *executor, options, &warnings);
-    printWarnings(warnings);
-    if (sim->relaxReport().ran && !sim->relaxReport().converged) printWarnings({sim->relaxReport().summary()});
+    warn(warnings);
+    if (sim->relaxReport().ran && !sim->relaxReport().converged) warn({sim->relaxReport().summary()});
     // --steps wins; else time.steps, or time.duration in steps of the dt just resolved.
     const std::int64_t total_steps = args.steps ? *args.steps : scene.time.stepsFor(sim->dt());
     if (resuming) {
@@ -147,22 +169,39 @@ int runCommand(const RunArgs& args) {
         if (resuming) {
             writer = H5mdWriter::openForResume(trajectory);
         } else {
-            RunParameters parameters;
-            parameters.scene_toml = sceneToToml(scene);
-            parameters.backend = std::string(executor->name());
-            parameters.threads = executor->concurrency();
-            parameters.dt = sim->dt();
-            parameters.box = scene.world_size;
-            parameters.storage = frameStorage(scene.output);
-            writer = H5mdWriter::create(trajectory, parameters, sim->constants());
+            writer = H5mdWriter::create(trajectory, runParameters(scene, *sim, *executor), sim->constants());
             writeFrame();
         }
     }
+    // --metrics: the record a sweep run keeps (sweep/final_metrics.hpp), with the run's own fields.
+    const Observables first = args.metrics.empty() ? Observables{} : sim->observables();
+    double peak_overlap = first.max_overlap;
+    const auto writeMetrics = [&](const std::string& status, int exit_code, const std::string& message, double wall) {
+        if (args.metrics.empty()) return;
+        metrics.status = status;
+        metrics.exit_code = exit_code;
+        metrics.message = message;
+        metrics.scene_file = resuming ? args.resume : args.scene;
+        metrics.scene_toml = sceneToToml(scene);
+        metrics.backend = std::string(executor->name());
+        metrics.threads = executor->concurrency();
+        metrics.dt = sim->dt();
+        metrics.last_step = sim->step();
+        metrics.target_step = total_steps;
+        metrics.trajectory = trajectory;
+        metrics.frames = writer ? writer->frameCount() : 0;
+        metrics.wall_s = wall;
+        metrics.phases = phaseRows(sim->phaseTimes(), wall, output_s);
+        metrics.build = programBuildInfo();
+        writeRunMetrics(args.metrics, metrics);
+    };
 
     installStopHandlers();
     const std::int64_t first_step = sim->step();
     const std::int64_t every = scene.output.every;
+    metrics.first_step = first_step;
     ProgressBar progress("run", total_steps - first_step, !args.quiet && stderrIsTerminal());
+    ProgressLog progress_log(progress_every, first_step, total_steps, !args.quiet && !stderrIsTerminal());
     std::int64_t last_frame_step = sim->step();
     try {
         while (sim->step() < total_steps && !stopRequested()) {
@@ -170,16 +209,21 @@ int runCommand(const RunArgs& args) {
             const std::int64_t next_frame = (sim->step() / every + 1) * every;
             const std::int64_t target = std::min({total_steps, next_frame, sim->step() + 256});
             sim->advance(target - sim->step());
-            printWarnings(sim->takeWarnings());
+            warn(sim->takeWarnings());
             progress.update(sim->step() - first_step);
+            progress_log.update(*sim);
             if (writer && sim->step() % every == 0) {
                 writeFrame();
                 last_frame_step = sim->step();
             }
+            if (!args.metrics.empty() && sim->step() % every == 0) {
+                const double overlap = writer ? snapshot.observables.max_overlap : sim->observables().max_overlap;
+                peak_overlap = std::max(peak_overlap, overlap);
+            }
         }
     } catch (const SimulationError& e) {
         progress.finish();
-        printWarnings(sim->takeWarnings());
+        warn(sim->takeWarnings());
         if (writer) {
             // Write the last good state: back to the last checkpoint, forward to the step before.
             sim->restore(checkpoint);
@@ -189,6 +233,11 @@ int runCommand(const RunArgs& args) {
             fmt::print(stderr, "particles: the trajectory '{}' ends with the last good frame, step {}\n", trajectory,
                        sim->step());
         }
+        metrics.metrics["unstable_step"] = sweep::numberText(e.step());
+        metrics.metrics["unstable_particle"] = sweep::numberText(e.particleId());
+        metrics.metrics["steps"] = sweep::numberText(e.step());
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        writeMetrics("unstable", 3, e.what(), wall);
         throw;
     }
     progress.finish();
@@ -196,13 +245,27 @@ int runCommand(const RunArgs& args) {
     const std::int64_t frames = writer ? writer->frameCount() : 0;
     if (writer) writer->close();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!args.quiet) printSummary(*sim, *executor, sim->step() - first_step, wall, output_s, trajectory, frames);
+    sim->snapshot(snapshot);
+    metrics.state_hash = stateHash(snapshot);
+    if (!args.quiet)
+        printSummary(*sim, *executor, sim->step() - first_step, wall, output_s, trajectory, frames, metrics.state_hash);
+    if (!args.metrics.empty()) {
+        sweep::RunRecord record;
+        sweep::finalMetrics(*sim, first, peak_overlap, wall, sim->step() - first_step, record);
+        metrics.metrics = record.metrics;
+        metrics.metrics["warnings"] = sweep::numberText(static_cast<std::int64_t>(metrics.warnings.size()));
+        metrics.metrics["particles"] = sweep::numberText(static_cast<std::int64_t>(sim->particleCount()));
+        metrics.metrics["steps"] = sweep::numberText(sim->step());
+        metrics.metrics["dt"] = sweep::numberText(sim->dt());
+    }
     if (stopRequested()) {
+        writeMetrics("stopped", 128 + stopSignal(), fmt::format("stopped by signal {}", stopSignal()), wall);
         fmt::print(stderr, "particles: stopped by signal {} at step {}{}\n", stopSignal(), sim->step(),
                    writer ? "; continue with: particles run --resume " + trajectory + " --steps " + std::to_string(total_steps)
                           : "");
         return 128 + stopSignal();
     }
+    writeMetrics("ok", 0, "", wall);
     return 0;
 }
 

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -74,7 +75,11 @@ struct SweepArgs {
 
 std::string readSceneText(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError("cannot read scene file '" + path + "': " + std::strerror(errno));
+    if (!in) {
+        // As loadScene(): no such file is bad usage (exit 2), an unreadable one a failure (exit 1).
+        if (errno == ENOENT || errno == ENOTDIR) throw ConfigError(path + ": no such scene file");
+        throw IoError("cannot read scene file '" + path + "': " + std::strerror(errno));
+    }
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
@@ -480,6 +485,7 @@ int sweepCommand(const SweepArgs& args) {
             fs::create_directories(run_dir, ec);
             if (ec) throw IoError("cannot create '" + run_dir.string() + "': " + ec.message());
             writeFileAtomically((run_dir / "scene.toml").string(), p.sceneText(plan.runs[i]));
+            writeFileAtomically((run_dir / "params.json").string(), paramsJson(plan, plan.runs[i]));
             std::vector<std::string> argv = {exe,
                                              "sweep",
                                              "--worker",

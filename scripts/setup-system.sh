@@ -9,6 +9,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libosmesa6-dev ffmpeg
   python3 python3-h5py python3-matplotlib python3-numpy
+  nlohmann-json3-dev  # metrics.json, params.json, run --metrics (apps/sweep/run_record.cpp, apps/run_metrics.cpp)
+  help2man doxygen   # the man page (built with the binary) and the library reference (a ctest test)
+  python3-jsonschema # the test that validates run --metrics against docs/run-metrics.schema.json
   slurm-wlm munge   # the Slurm sweep test (scripts/slurm/test-local-slurm.sh) starts its own daemons
 )
 

@@ -41,14 +41,16 @@ add_executable(cli_tests
   support/test_main.cpp
   apps/cli_test.cpp
   apps/cli_guard_test.cpp
+  apps/batch_cli_test.cpp
 )
 target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cli_tests PRIVATE particles::h5md GTest::gtest)
 target_compile_definitions(cli_tests PRIVATE
   PARTICLES_BINARY="$<TARGET_FILE:particles>"
   PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(cli_tests particles)
+  PARTICLES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  PARTICLES_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+add_dependencies(cli_tests particles particles_docs)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 
 # `particles sweep`: the plan and records as units (apps/sweep/ compiled in), and the binary end to
@@ -63,7 +65,7 @@ add_executable(sweep_tests
   ${PROJECT_SOURCE_DIR}/apps/sweep/run_record.cpp
 )
 target_include_directories(sweep_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sweep_tests PRIVATE particles::h5md fmt::fmt GTest::gtest)
+target_link_libraries(sweep_tests PRIVATE particles::h5md fmt::fmt nlohmann_json::nlohmann_json GTest::gtest)
 target_compile_definitions(sweep_tests PRIVATE
   PARTICLES_BINARY="$<TARGET_FILE:particles>"
   PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -156,3 +158,29 @@ else()
   add_dependencies(hard_case_tests particles)
 endif()
 gtest_discover_tests(hard_case_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# The install (issue 16): `cmake --install` into a temporary prefix, examples/embed built against
+# it (find_package and pkg-config) and run on its own thread pool: the same state hash as the
+# installed `particles run`. And what a shared build exports: only the public API.
+add_test(NAME Install.EmbedExampleMatchesParticlesRun
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/embed_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND})
+set_tests_properties(Install.EmbedExampleMatchesParticlesRun PROPERTIES TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV}")
+add_test(NAME Install.CoreExportsOnlyThePublicApi
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/exports_test.sh $<TARGET_FILE:particles_core>
+    ${PROJECT_SOURCE_DIR}/libparticles/exports.map
+    "particles::Simulation::create(" "particles::makeExecutor(" "particles::loadScene(" "particles::stateHash("
+    "typeinfo for particles::ConfigError" -- "particles::detail::")
+add_test(NAME Install.H5mdExportsOnlyThePublicApi
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/exports_test.sh $<TARGET_FILE:particles_h5md>
+    ${PROJECT_SOURCE_DIR}/libparticles/exports.map
+    "particles::H5mdWriter::create(" "particles::readResumeData(" -- "particles::detail::")
+
+# The public headers' documentation comments: Doxygen with warnings as errors (docs/api/). CI
+# installs doxygen (scripts/setup-system.sh); without it the test fails, it does not skip.
+if(DOXYGEN)
+  add_test(NAME Docs.DoxygenPublicHeaders COMMAND ${DOXYGEN} ${PARTICLES_DOXYFILE}
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/docs/api)
+else()
+  add_test(NAME Docs.DoxygenPublicHeaders
+    COMMAND sh -c "echo 'doxygen is not installed (Debian: doxygen; scripts/setup-system.sh installs it)' >&2; exit 1")
+endif()

@@ -8,9 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <fmt/core.h>
+#include <nlohmann/json.hpp>
 
 #include "particles/errors.hpp"
 
@@ -28,112 +28,17 @@ const std::vector<std::string> kTimingColumns = {"wall_s", "particle_steps_per_s
 
 namespace {
 
-std::string jsonString(const std::string& text) {
-    std::string out = "\"";
-    for (const char c : text) {
-        switch (c) {
-        case '"': out += "\\\""; break;
-        case '\\': out += "\\\\"; break;
-        case '\n': out += "\\n"; break;
-        case '\r': out += "\\r"; break;
-        case '\t': out += "\\t"; break;
-        default:
-            if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-            else out += c;
-        }
-    }
-    return out + "\"";
+using Json = nlohmann::ordered_json;
+
+/// A metric's number text (numberText) as a JSON number: integers stay integers, so that the
+/// text read back (readFlatJson) is the one written.
+Json jsonNumber(const std::string& text) { return text.empty() ? Json(nullptr) : Json::parse(text); }
+
+/// JSON text of `value`; bytes that are not UTF-8 (a file name in another encoding) become U+FFFD
+/// instead of an exception.
+std::string dumpJson(const Json& value, int indent) {
+    return value.dump(indent, ' ', false, Json::error_handler_t::replace);
 }
-
-/// A reader for the one shape writeRecord produces: a flat object of strings, numbers, null.
-class FlatJson {
-public:
-    explicit FlatJson(std::string text) : m_text(std::move(text)) {}
-
-    /// key → value; strings unescaped, numbers as their text, null as nullopt.
-    bool parse(std::map<std::string, std::optional<std::string>>& out) {
-        skip();
-        if (!eat('{')) return false;
-        skip();
-        if (eat('}')) return atEnd();
-        while (true) {
-            std::string key;
-            skip();
-            if (!string(key)) return false;
-            skip();
-            if (!eat(':')) return false;
-            skip();
-            std::optional<std::string> value;
-            if (peek() == '"') {
-                std::string s;
-                if (!string(s)) return false;
-                value = std::move(s);
-            } else if (m_text.compare(m_at, 4, "null") == 0) {
-                m_at += 4;
-            } else {
-                const std::size_t start = m_at;
-                while (m_at < m_text.size() && std::strchr("+-0123456789.eE", m_text[m_at]) != nullptr) ++m_at;
-                if (m_at == start) return false;
-                value = m_text.substr(start, m_at - start);
-            }
-            out[key] = std::move(value);
-            skip();
-            if (eat(',')) continue;
-            if (eat('}')) return atEnd();
-            return false;
-        }
-    }
-
-private:
-    char peek() const { return m_at < m_text.size() ? m_text[m_at] : '\0'; }
-    bool eat(char c) {
-        if (peek() != c) return false;
-        ++m_at;
-        return true;
-    }
-    void skip() {
-        while (m_at < m_text.size() && std::strchr(" \t\r\n", m_text[m_at]) != nullptr) ++m_at;
-    }
-    bool atEnd() {
-        skip();
-        return m_at == m_text.size();
-    }
-    bool string(std::string& out) {
-        if (!eat('"')) return false;
-        while (m_at < m_text.size()) {
-            const char c = m_text[m_at++];
-            if (c == '"') return true;
-            if (c != '\\') {
-                out += c;
-                continue;
-            }
-            if (m_at >= m_text.size()) return false;
-            const char e = m_text[m_at++];
-            switch (e) {
-            case '"': out += '"'; break;
-            case '\\': out += '\\'; break;
-            case '/': out += '/'; break;
-            case 'n': out += '\n'; break;
-            case 'r': out += '\r'; break;
-            case 't': out += '\t'; break;
-            case 'u': {
-                if (m_at + 4 > m_text.size()) return false;
-                const unsigned long code = std::strtoul(m_text.substr(m_at, 4).c_str(), nullptr, 16);
-                m_at += 4;
-                // writeRecord escapes only control characters this way.
-                if (code < 0x80) out += static_cast<char>(code);
-                else out += '?';
-                break;
-            }
-            default: return false;
-            }
-        }
-        return false;
-    }
-
-    std::string m_text;
-    std::size_t m_at = 0;
-};
 
 } // namespace
 
@@ -166,33 +71,42 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
 }
 
 void writeRecord(const std::string& path, const RunRecord& record) {
-    std::string text = "{\n";
-    text += "  \"run\": " + jsonString(record.run) + ",\n";
-    text += "  \"status\": " + jsonString(record.status) + ",\n";
-    text += "  \"message\": " + jsonString(record.message) + ",\n";
-    text += fmt::format("  \"exit_code\": {},\n", record.exit_code);
-    text += "  \"backend\": " + jsonString(record.backend) + ",\n";
-    text += fmt::format("  \"threads\": {}", record.threads);
+    Json json = {{"run", record.run},         {"status", record.status},   {"message", record.message},
+                 {"exit_code", record.exit_code}, {"backend", record.backend}, {"threads", record.threads}};
     for (const std::string& column : kMetricColumns) {
         const auto it = record.metrics.find(column);
-        const bool have = it != record.metrics.end() && !it->second.empty();
-        text += ",\n  " + jsonString(column) + ": " + (have ? it->second : std::string("null"));
+        json[column] = jsonNumber(it == record.metrics.end() ? std::string() : it->second);
     }
-    text += "\n}\n";
-    writeFileAtomically(path, text);
+    writeFileAtomically(path, dumpJson(json, 2) + "\n");
 }
 
 std::optional<std::map<std::string, std::optional<std::string>>> readFlatJson(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return std::nullopt;
-    std::ostringstream s;
-    s << in.rdbuf();
+    const Json json = Json::parse(in, nullptr, false);
+    if (!json.is_object()) return std::nullopt; // also a parse error (a torn write)
     std::map<std::string, std::optional<std::string>> fields;
-    if (!FlatJson(s.str()).parse(fields)) return std::nullopt;
+    for (const auto& [key, value] : json.items()) {
+        if (value.is_string()) fields[key] = value.get<std::string>();
+        else if (value.is_number_integer()) fields[key] = numberText(value.get<std::int64_t>());
+        else if (value.is_number()) fields[key] = numberText(value.get<double>());
+        else if (value.is_null()) fields[key] = std::nullopt;
+        else return std::nullopt;
+    }
     return fields;
 }
 
-std::string jsonQuoted(const std::string& text) { return jsonString(text); }
+std::string paramsJson(const Plan& plan, const RunSpec& run) {
+    Json json = Json::object();
+    for (std::size_t a = 0; a < plan.axes.size() && a < run.values.size(); ++a) {
+        Json value = Json::parse(run.values[a], nullptr, false);
+        json[plan.axes[a].key] = value.is_discarded() || value.is_object() ? Json(run.values[a]) : std::move(value);
+    }
+    json["seed"] = run.seed;
+    return dumpJson(json, 2) + "\n";
+}
+
+std::string jsonQuoted(const std::string& text) { return dumpJson(Json(text), -1); }
 
 std::optional<RunRecord> readRecord(const std::string& path) {
     const auto parsed = readFlatJson(path);

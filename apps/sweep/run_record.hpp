@@ -70,6 +70,12 @@ std::optional<RunRecord> readRecord(const std::string& path);
 /// (nullopt for null); nullopt when the file is absent or not such an object.
 std::optional<std::map<std::string, std::optional<std::string>>> readFlatJson(const std::string& path);
 
+/// RUNDIR/params.json: the run's varied keys and its seed, one flat object
+/// ({"contacts.stiffness": 200000, "seed": 2}), as signac's state points, so that other workflow
+/// tools can index the runs. A value is a JSON number, boolean or array where its text is one,
+/// else the string as given.
+std::string paramsJson(const Plan& plan, const RunSpec& run);
+
 /// `text` as a JSON string literal (quotes and escapes).
 std::string jsonQuoted(const std::string& text);
 

@@ -45,6 +45,11 @@ install(FILES ${PROJECT_BINARY_DIR}/particlesConfig.cmake ${PROJECT_BINARY_DIR}/
   DESTINATION ${PARTICLES_CMAKE_DIR})
 
 if(TARGET particles)
+  if(BUILD_SHARED_LIBS)
+    # The installed binary finds the installed libraries wherever the prefix is.
+    file(RELATIVE_PATH particles_lib_from_bin /root/${CMAKE_INSTALL_BINDIR} /root/${CMAKE_INSTALL_LIBDIR})
+    set_target_properties(particles PROPERTIES INSTALL_RPATH "$ORIGIN/${particles_lib_from_bin}")
+  endif()
   install(TARGETS particles RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot-scaling ${PROJECT_SOURCE_DIR}/scripts/plot-accuracy
     ${PROJECT_SOURCE_DIR}/scripts/plot-sweep ${PROJECT_SOURCE_DIR}/scripts/check_h5md.py

@@ -28,10 +28,11 @@ public:
 /// The simulation went unstable: a non-finite value or a particle outside the world.
 class PARTICLES_API SimulationError : public std::runtime_error {
 public:
+    /// `message` names the particle, its position, the step and the likely cause.
     SimulationError(const std::string& message, std::int64_t particle_id, std::int64_t step)
         : std::runtime_error(message), m_particle_id(particle_id), m_step(step) {}
-    std::int64_t particleId() const { return m_particle_id; }
-    std::int64_t step() const { return m_step; }
+    std::int64_t particleId() const { return m_particle_id; } ///< the id of the particle that failed
+    std::int64_t step() const { return m_step; }              ///< the step it failed at
 
 private:
     std::int64_t m_particle_id;

@@ -24,15 +24,18 @@ namespace particles {
 class TaskFunction {
 public:
     template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, TaskFunction>>>
+    /// Refers to `f`, which must outlive every call.
     TaskFunction(F& f) // NOLINT(google-explicit-constructor): meant to wrap lambdas implicitly
         : m_context(static_cast<void*>(&f)), m_call([](void* c, int i) { (*static_cast<F*>(c))(i); }) {}
-    void operator()(int task_index) const { m_call(m_context, task_index); }
+    void operator()(int task_index) const { m_call(m_context, task_index); } ///< calls f(task_index)
 
 private:
     void* m_context;
     void (*m_call)(void*, int);
 };
 
+/// Runs a phase's tasks: the library's backends (makeExecutor()) or a host program's own thread
+/// pool (examples/embed/host_pool.hpp), under the threading contract of this file.
 class PARTICLES_API Executor {
 public:
     virtual ~Executor() = default;
@@ -43,6 +46,7 @@ public:
     /// Calls fn(i) for i in [0, task_count), possibly in parallel; returns when all are done.
     virtual void run(int task_count, TaskFunction fn) = 0;
 
+    /// run() of a lambda or other callable.
     template <class F>
     void parallelFor(int task_count, F&& f) {
         auto& ref = f;

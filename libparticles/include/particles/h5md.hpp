@@ -48,14 +48,16 @@ struct FrameStorage {
     bool float32 = false;  ///< float32 values (rounded to nearest) instead of float64
     static constexpr int kDeflateLevel = 1; ///< zlib's level: measured in docs/run.md
 };
+/// The storage the scene's [output] table asks for.
 PARTICLES_API FrameStorage frameStorage(const OutputSettings& output);
 
+/// What a trajectory's /parameters (and /h5md/creator) hold about the run that wrote it.
 struct RunParameters {
     std::string scene_toml;   ///< sceneToToml() of the resolved scene
-    std::string backend;
-    int threads = 1;
-    double dt = 0.0;
-    std::array<double, 2> box{0.0, 0.0};
+    std::string backend;      ///< the executor's name()
+    int threads = 1;          ///< the executor's concurrency()
+    double dt = 0.0;          ///< the time step (unit: s)
+    std::array<double, 2> box{0.0, 0.0}; ///< the world's width and height (unit: m)
     /// Used by H5mdWriter::create() (the file itself then says it: the datasets' type and filters).
     FrameStorage storage;
     /// Written as string attributes of /h5md/creator beside name and version (the program's
@@ -63,6 +65,7 @@ struct RunParameters {
     std::vector<BuildField> build_info;
 };
 
+/// Writes a trajectory frame by frame, flushing each (the layout at the top of this file).
 class PARTICLES_API H5mdWriter {
 public:
     /// Creates (or replaces) a trajectory file. Throws IoError.
@@ -77,14 +80,14 @@ public:
     virtual void writeFrame(const Snapshot& snapshot) = 0;
     /// Replaces the stored checkpoint and flushes.
     virtual void writeCheckpoint(const Checkpoint& checkpoint) = 0;
-    virtual std::int64_t frameCount() const = 0;
-    virtual void close() = 0;
+    virtual std::int64_t frameCount() const = 0; ///< the complete frames in the file
+    virtual void close() = 0;                    ///< closes the file (and releases its lock)
 };
 
 /// What `run --resume` needs: the stored scene and the exact state.
 struct ResumeData {
-    RunParameters parameters;
-    Checkpoint checkpoint;
+    RunParameters parameters; ///< as the run that wrote the file stored them
+    Checkpoint checkpoint;    ///< the state of the committed checkpoint slot
 };
 /// The HDF5 library this program runs with ("1.10.8").
 PARTICLES_API std::string hdf5Version();

@@ -45,9 +45,13 @@
 
 namespace particles {
 
+/// An 8-bit RGBA colour.
 struct Rgba8 {
-    std::uint8_t r = 0, g = 0, b = 0, a = 255;
-    friend bool operator==(const Rgba8&, const Rgba8&) = default;
+    std::uint8_t r = 0; ///< red
+    std::uint8_t g = 0; ///< green
+    std::uint8_t b = 0; ///< blue
+    std::uint8_t a = 255; ///< alpha (255: opaque)
+    friend bool operator==(const Rgba8&, const Rgba8&) = default; ///< every channel equal
 };
 
 /// The fixed colours of a frame (opaque), chosen per colour map (Colormap::palette()).
@@ -92,13 +96,13 @@ inline constexpr double kOutlineWidthPx = 1.0;
 /// with the frame colours that go with it (FramePalette).
 class PARTICLES_API Colormap {
 public:
-    static constexpr int kSamples = 1024;
+    static constexpr int kSamples = 1024; ///< samples of the map
     /// "heat" (the seed's blue → green → yellow → red, linear between equally spaced stops) or
     /// "viridis" (perceptually uniform; matplotlib's, CC0). Throws ConfigError for another name.
     static const Colormap& byName(std::string_view name);
-    static std::vector<std::string> names();
+    static std::vector<std::string> names(); ///< the maps byName() knows
 
-    const std::string& name() const { return m_name; }
+    const std::string& name() const { return m_name; } ///< "heat", "viridis"
     /// The colour for `fraction` (clamped to [0, 1]; NaN counts as 0): the nearest sample.
     Rgba8 at(double fraction) const;
     /// The map's colour for a speed on the scale [0, max_speed].
@@ -112,7 +116,7 @@ public:
         if (fraction >= 1.0) return kSamples - 1;
         return static_cast<int>(fraction * (kSamples - 1) + 0.5);
     }
-    const std::array<Rgba8, kSamples>& samples() const { return m_samples; }
+    const std::array<Rgba8, kSamples>& samples() const { return m_samples; } ///< the sampled colours
     /// Background, letterbox and line colours for this map (see FramePalette).
     const FramePalette& palette() const { return m_palette; }
 
@@ -130,24 +134,30 @@ struct PARTICLES_API FrameMapping {
     double scale = 1.0;        ///< pixels per world unit
     double offset_x = 0.0;     ///< pixel x of world x = 0
     double offset_y = 0.0;     ///< pixel y (down) of world y = world height
-    double world_height = 0.0;
-    int width = 0, height = 0; ///< image size (unit: px)
+    double world_height = 0.0; ///< H (unit: m)
+    int width = 0;             ///< image width (unit: px)
+    int height = 0;            ///< image height (unit: px)
     /// The world's rectangle in whole pixels: columns [x0, x1), rows [y0, y1).
-    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int x0 = 0;
+    int y0 = 0; ///< see x0
+    int x1 = 0; ///< see x0
+    int y1 = 0; ///< see x0
 
+    /// The mapping of a world of `world_size` into a width × height image.
     static FrameMapping fit(std::array<double, 2> world_size, int width, int height);
-    double pixelX(double x) const { return offset_x + scale * x; }
-    double pixelY(double y) const { return offset_y + scale * (world_height - y); }
+    double pixelX(double x) const { return offset_x + scale * x; } ///< image x of world x
+    double pixelY(double y) const { return offset_y + scale * (world_height - y); } ///< image y (down) of world y
 };
 
 /// An RGBA image, 8 bits per channel, rows from the top, no padding.
 struct PARTICLES_API Image {
-    int width = 0, height = 0;
-    std::vector<std::uint8_t> rgba;
+    int width = 0;                  ///< (unit: px)
+    int height = 0;                 ///< (unit: px)
+    std::vector<std::uint8_t> rgba; ///< width × height × 4 bytes
 
-    void resize(int w, int h);
-    Rgba8 at(int x, int y) const;
-    void set(int x, int y, Rgba8 c);
+    void resize(int w, int h);       ///< w × h pixels (contents unspecified)
+    Rgba8 at(int x, int y) const;    ///< the pixel in column x, row y (0 at the top)
+    void set(int x, int y, Rgba8 c); ///< sets that pixel
 };
 
 /// How disks reach the frame buffer (see osmesa's notes in the README, "particles render").
@@ -156,7 +166,7 @@ enum class DiskMethod {
     Points,  ///< one GL_POINTS sprite per disk, sorted by screen tile; circle by discard
     Binned,  ///< disks counting-sorted into screen cells on the CPU; one full-screen pass
 };
-PARTICLES_API const char* toString(DiskMethod method);
+PARTICLES_API const char* toString(DiskMethod method); ///< "auto", "points", "binned"
 /// "auto", "points", "binned"; throws ConfigError otherwise.
 PARTICLES_API DiskMethod diskMethodFromString(std::string_view name);
 
@@ -167,22 +177,23 @@ enum class ColorBy {
     Id,    ///< the disk's id on [0, N − 1]: where the disks of one region went
     Force, ///< |F| on [0, max_force] (unit: N): the frame's force values (FrameRenderer::render)
 };
-PARTICLES_API const char* toString(ColorBy by);
+PARTICLES_API const char* toString(ColorBy by); ///< "speed", "group", "id", "force"
 /// "speed", "group", "id", "force"; throws ConfigError otherwise (naming `what`, e.g. the option).
 PARTICLES_API ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
 
+/// How FrameRenderer draws (the [render] table and `render`'s options).
 struct RenderOptions {
     int width = 1280;                 ///< (unit: px) 1…16384
-    int height = 720;
-    std::string colormap = "heat";
-    ColorBy color_by = ColorBy::Speed;
+    int height = 720;                 ///< (unit: px) 1…16384
+    std::string colormap = "heat";    ///< Colormap::byName()
+    ColorBy color_by = ColorBy::Speed; ///< what the colours show
     double max_speed = 1.0;           ///< top of the colour scale for ColorBy::Speed (unit: m/s), > 0
     double max_force = 1.0;           ///< top of the colour scale for ColorBy::Force (unit: N), > 0
     bool grid = false;                ///< the engine's hash-grid cell lines
     bool outlines = false;            ///< each disk's rim in the palette's outline colour
     bool contacts = false;            ///< a line between the centres of touching disks
     bool legend = true;               ///< colour scale and the time (frames ≥ 128 × 96; render/legend.hpp)
-    DiskMethod method = DiskMethod::Auto;
+    DiskMethod method = DiskMethod::Auto; ///< how disks reach the frame buffer
     /// Width of RenderSubject::lines (unit: px): ≥ 1, or 0 for autoLineWidth(width, height).
     double line_width = 0.0;
 };
@@ -194,7 +205,7 @@ PARTICLES_API double autoLineWidth(int width, int height);
 
 /// What stays the same from frame to frame.
 struct RenderSubject {
-    std::array<double, 2> world_size{0.0, 0.0};
+    std::array<double, 2> world_size{0.0, 0.0}; ///< (unit: m)
     std::vector<double> radius;       ///< per particle, id order (unit: m)
     AttractorSettings attractor;      ///< drawn when enabled: circle of its radius at p(t)
     /// Static straight lines in the palette's line colour, clipped to the world (see the file
@@ -218,8 +229,11 @@ PARTICLES_API std::vector<std::array<double, 4>> wallLines(const Scene& scene);
 /// The engine's hash grid (HashGrid::configure): cells of side ≥ 2·r_max, at most
 /// max(4N, 1024) of them, whole cells filling the world.
 struct PARTICLES_API GridGeometry {
-    int cells_x = 0, cells_y = 0;
-    double cell_x = 0.0, cell_y = 0.0; ///< (unit: m)
+    int cells_x = 0;     ///< cells along x
+    int cells_y = 0;     ///< cells along y
+    double cell_x = 0.0; ///< cell width (unit: m)
+    double cell_y = 0.0; ///< cell height (unit: m)
+    /// The grid the engine builds for these disks in this world.
     static GridGeometry ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius);
 };
 
@@ -230,6 +244,7 @@ struct RenderTimes {
     double legend = 0.0;   ///< CPU: colour bar and time drawn into the read-back image
 };
 
+/// Draws frames offscreen (see the file comment); one GL context per renderer.
 class PARTICLES_API FrameRenderer {
 public:
     /// Creates the offscreen context (OSMesa core profile 3.3) and the GL objects. Throws
@@ -241,12 +256,12 @@ public:
     /// |F| per disk, id order (unit: N), needed by ColorBy::Force only (ConfigError when its size
     /// is not the disks').
     virtual void render(const Snapshot& snapshot, Image& out, const std::vector<double>& force) = 0;
-    void render(const Snapshot& snapshot, Image& out) { render(snapshot, out, {}); }
+    void render(const Snapshot& snapshot, Image& out) { render(snapshot, out, {}); } ///< without forces
 
     /// The method in use (Auto resolved at creation).
     virtual DiskMethod method() const = 0;
-    virtual const FrameMapping& mapping() const = 0;
-    virtual const RenderTimes& times() const = 0;
+    virtual const FrameMapping& mapping() const = 0; ///< world → pixel mapping of the frames
+    virtual const RenderTimes& times() const = 0;    ///< of the last render()
     /// GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6".
     virtual std::string glDescription() const = 0;
 };
@@ -260,8 +275,8 @@ public:
     void add(const std::vector<double>& values);
     /// One frame's speeds.
     void addSpeeds(const Snapshot& snapshot);
-    double value() const;
-    int frames() const { return m_frames; }
+    double value() const;                     ///< the scale from the frames added so far
+    int frames() const { return m_frames; }   ///< frames added
 
 private:
     double m_p99 = 0.0, m_max = 0.0;
@@ -275,8 +290,8 @@ private:
 /// trajectory stored every 1000 steps and a render every 200 steps judge the same seconds of
 /// the run. Returns how many of `times` (the frames' times, increasing) are in it.
 inline constexpr double kAutoScaleFraction = 0.1;
-inline constexpr std::size_t kAutoScaleMinFrames = 2;
-PARTICLES_API std::size_t scaleWindowFrames(const std::vector<double>& times);
+inline constexpr std::size_t kAutoScaleMinFrames = 2; ///< see kAutoScaleFraction
+PARTICLES_API std::size_t scaleWindowFrames(const std::vector<double>& times); ///< see kAutoScaleFraction
 /// Smallest of 1, 2, 2.5, 5 × 10^k that is ≥ value (value > 0).
 PARTICLES_API double niceCeil(double value);
 
@@ -300,16 +315,18 @@ public:
     virtual void write(const Image& frame) = 0;
     /// Waits for the queued frames, closes, moves the output to its final name. Throws IoError.
     virtual void finish() = 0;
-    virtual void abort() noexcept = 0;
-    virtual std::int64_t framesWritten() const = 0;
+    virtual void abort() noexcept = 0;              ///< stops and removes what was written
+    virtual std::int64_t framesWritten() const = 0; ///< frames encoded so far
     /// Seconds write() spent waiting for the encoder (the encoder is the bottleneck when large).
     virtual double waitSeconds() const = 0;
 };
 
+/// An MP4 through ffmpeg (openVideo()).
 struct VideoOptions {
     std::string path;                 ///< final file (.mp4)
-    int width = 0, height = 0;        ///< even (yuv420p)
-    double fps = 30.0;
+    int width = 0;                    ///< even (yuv420p) (unit: px)
+    int height = 0;                   ///< even (unit: px)
+    double fps = 30.0;                ///< frames per second of the video
     int crf = 20;                     ///< x264 quality (lower is better, 18–28 sensible)
     std::string preset = "veryfast";  ///< x264 speed/size trade-off
     std::string ffmpeg = "ffmpeg";    ///< program, looked up on PATH unless it holds a '/'
@@ -340,13 +357,13 @@ public:
     static std::unique_ptr<TrajectoryReader> open(const std::string& path);
     virtual ~TrajectoryReader() = default;
 
-    virtual std::int64_t frameCount() const = 0;
-    virtual std::int64_t step(std::int64_t frame) const = 0;
-    virtual double time(std::int64_t frame) const = 0;
-    virtual std::size_t particleCount() const = 0;
-    virtual bool hasVelocity() const = 0;
-    virtual const std::vector<double>& radius() const = 0;
-    virtual std::array<double, 2> box() const = 0;
+    virtual std::int64_t frameCount() const = 0;              ///< complete frames
+    virtual std::int64_t step(std::int64_t frame) const = 0;  ///< the step of a frame
+    virtual double time(std::int64_t frame) const = 0;        ///< its time (unit: s)
+    virtual std::size_t particleCount() const = 0;            ///< disks per frame
+    virtual bool hasVelocity() const = 0;                     ///< velocities are stored
+    virtual const std::vector<double>& radius() const = 0;    ///< per disk (unit: m)
+    virtual std::array<double, 2> box() const = 0;            ///< the world's size (unit: m)
     /// The resolved scene stored by `particles run` (empty when absent).
     virtual const std::string& sceneToml() const = 0;
     /// Reads frame `frame` (positions, velocities; observables left at zero). Throws IoError.

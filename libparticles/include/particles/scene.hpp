@@ -20,10 +20,12 @@ namespace particles {
 /// Mixed: positions in float64, everything else (displacements, forces, radii, masses) in
 /// float32, so positions keep their digits far from the origin (docs/numerics.md H9, H14).
 enum class Precision { Float32, Float64, Mixed };
+/// How a group's disks are placed: particles.spawn (docs/scenes.md).
 enum class SpawnKind { Lattice, Hex, Random, List, File };
 
+/// One [[particles]] group: how many disks, their sizes and density, where and how they start.
 struct ParticleGroup {
-    SpawnKind spawn = SpawnKind::Lattice;
+    SpawnKind spawn = SpawnKind::Lattice; ///< how the disks are placed
     std::int64_t count = 0;            ///< number of disks (for list: the list length)
     double radius_min = 1.0;           ///< (unit: m) radius, or the low end of a uniform spread
     double radius_max = 1.0;           ///< (unit: m) equal to radius_min for one size
@@ -35,8 +37,8 @@ struct ParticleGroup {
     /// velocity_spread gives σ (unit: m/s); temperature gives σ = √(T/m) per disk (unit: J, k_B = 1:
     /// each disk's mean kinetic energy of the random part is T, ½T per component). At most one of
     /// the two is > 0; 0 = none. Not for spawn = "file" (its velocities are the file's).
-    double velocity_spread = 0.0;
-    double temperature = 0.0;
+    double velocity_spread = 0.0;      ///< σ of the Gaussian velocities (unit: m/s); 0 = none
+    double temperature = 0.0;          ///< or T, σ = √(T/m) per disk (unit: J); 0 = none
     double spacing = 0.0;              ///< lattice/hex pitch (unit: m); 0 = 1.1 · largest diameter
     std::uint64_t seed = 1;            ///< random positions, radius spread and velocities
     std::vector<std::array<double, 2>> positions;  ///< list spawn
@@ -46,6 +48,7 @@ struct ParticleGroup {
     SourceLocation where;              ///< the group's table, for errors found at spawn time
 };
 
+/// [time]: the step, the run length, the storage precision of the engine.
 struct PARTICLES_API TimeSettings {
     bool dt_auto = true;               ///< dt from the stiffest, lightest contact (docs/numerics.md §1.4)
     double dt = 0.0;                   ///< (unit: s) used when dt_auto is false
@@ -53,8 +56,8 @@ struct PARTICLES_API TimeSettings {
     /// (unit: s) the run length as simulated time instead of a step count: stepsFor(dt) steps.
     /// Exclusive with `steps` in a file; a --set of one replaces the file's other (docs/scenes.md).
     std::optional<double> duration;
-    Precision precision = Precision::Float32;
-    SourceLocation dt_where;
+    Precision precision = Precision::Float32; ///< the engine's storage precision
+    SourceLocation dt_where;           ///< where dt came from, for the messages of its checks
 
     /// The run length in steps for the step `dt` (unit: s): `steps`, or for a duration the whole
     /// number ceil(duration/dt − 1e-9), so a duration that is a multiple of dt up to round-off
@@ -63,14 +66,15 @@ struct PARTICLES_API TimeSettings {
     std::int64_t stepsFor(double dt) const;
 };
 
+/// [gravity]: a uniform acceleration of every disk.
 struct GravitySettings {
-    bool enabled = false;
+    bool enabled = false; ///< the scene names [gravity]
     std::array<double, 2> acceleration{0.0, -9.81}; ///< (unit: m/s²)
 };
 
 /// Hookean spring + linear dashpot along the normal: F = k·δ − c·(v_rel·n), as LAMMPS gran/hooke.
 struct ContactSettings {
-    bool enabled = false;
+    bool enabled = false;     ///< the scene names [contacts] (no grid is built without it)
     double stiffness = 1e5;   ///< k (unit: N/m)
     double damping = 0.0;     ///< c (unit: N·s/m)
     bool clamp = false;       ///< cut the attractive tail: F = max(F, 0) (docs/numerics.md §2.2)
@@ -81,23 +85,23 @@ struct ContactSettings {
 
 /// The world's edges as spring-dashpot contacts with infinite mass.
 struct WallSettings {
-    bool enabled = false;
+    bool enabled = false;     ///< the scene names [walls]
     double stiffness = 1e5;   ///< (unit: N/m)
     double damping = 0.0;     ///< (unit: N·s/m)
-    bool clamp = false;
+    bool clamp = false;       ///< no attractive tail, as ContactSettings::clamp
     std::array<bool, 4> sides{true, true, true, true}; ///< left, right, bottom, top
 };
 
 /// Linear drag: a = −coefficient · v, the same for every disk.
 struct DragSettings {
-    bool enabled = false;
+    bool enabled = false;     ///< the scene names [drag]
     double coefficient = 0.0; ///< (unit: 1/s)
 };
 
 /// The seed's mouse drag, scripted: a point moving along keyframes (linear between them, held
 /// after the last) pulls every disk within `radius` with a = strength · (p − x).
 struct AttractorSettings {
-    bool enabled = false;
+    bool enabled = false;     ///< the scene names [attractor]
     std::vector<std::array<double, 3>> path; ///< time (s), x, y; times strictly increasing
     double radius = 50.0;     ///< (unit: m)
     double strength = 1.0;    ///< (unit: 1/s²)
@@ -105,7 +109,7 @@ struct AttractorSettings {
 
 /// Anti-jitter of the seed: a disk slower than min_speed after a step does not move that step.
 struct VelocityThresholdSettings {
-    bool enabled = false;
+    bool enabled = false;     ///< the scene names [velocity_threshold]
     double min_speed = 0.0;   ///< (unit: m/s)
 };
 
@@ -113,11 +117,16 @@ struct VelocityThresholdSettings {
 /// method, and the other levels exist to measure what accuracy costs (`particles accuracy`) and to
 /// reproduce the seed's failures (H9, H13).
 enum class StateForm { Displacement, Absolute };
+/// numerics.dashpot_velocity (NumericsSettings::dashpot_velocity).
 enum class DashpotVelocity { Lagged, Extrapolated };
+/// numerics.sqrt (NumericsSettings::sqrt).
 enum class SqrtMode { Exact, Rsqrt, RsqrtCancellationFree, RsqrtNewton };
+/// numerics.response (NumericsSettings::response).
 enum class CollisionResponse { Force, Impulse };
+/// numerics.integrator (NumericsSettings::integrator).
 enum class Integrator { PositionVerlet, VelocityVerlet, SymplecticEuler };
 
+/// [numerics]: how a step is computed (see StateForm).
 struct NumericsSettings {
     /// displacement: (x, d = x − x_prev); absolute: (x, x_prev), the seed's form, whose velocity
     /// x − x_prev loses digits far from the origin in float32.
@@ -142,21 +151,22 @@ struct NumericsSettings {
 /// the displacement capped at max_speed·dt, until the largest overlap is at most
 /// max_overlap × the smallest radius. Velocities are then the spawned ones.
 struct RelaxSettings {
-    bool enabled = false;
+    bool enabled = false;            ///< the scene names [relax]
     double max_overlap = 0.01;       ///< target, as a fraction of the smallest radius
     double max_speed = 0.0;          ///< (unit: m/s) displacement cap per step / dt; 0 = 0.1·R_min/dt
     std::int64_t max_steps = 100000; ///< give up (with a warning) after this many
 };
 
+/// [output]: the trajectory `particles run` writes.
 struct OutputSettings {
     std::string trajectory;   ///< H5MD path; empty = no trajectory unless -o is given
     std::int64_t every = 100; ///< steps between frames
     /// Filters on each frame's position and velocity values (docs/run.md, "Trajectory size"):
     /// "none", or "deflate": HDF5's shuffle, then deflate (zlib). Lossless; readers need nothing.
-    enum class Compression { None, Deflate } compression = Compression::None;
+    enum class Compression { None, Deflate } compression = Compression::None; ///< output.compression
     /// The stored type of each frame's position and velocity values: "float64", or "float32"
     /// (rounded to nearest). Checkpoints stay float64 whatever this says: --resume stays exact.
-    enum class Storage { Float64, Float32 } precision = Storage::Float64;
+    enum class Storage { Float64, Float32 } precision = Storage::Float64; ///< output.precision
 };
 
 /// [render]: `particles render` (docs/render.md).
@@ -173,23 +183,26 @@ struct RenderSettings {
     std::vector<std::string> overlays; ///< grid, outlines, contacts
 };
 
+/// A whole scene: what a scene file holds, every default filled in (docs/scenes.md). Build one
+/// in code field by field, or with loadScene() / parseScene(); check one built in code with
+/// validateScene().
 struct Scene {
     std::string source;                ///< the file it came from (for messages)
     std::string base_dir;              ///< folder that relative paths in the scene refer to
     std::array<double, 2> world_size{0.0, 0.0}; ///< width, height (unit: m); origin (0,0), y up
-    TimeSettings time;
-    std::vector<ParticleGroup> groups;
-    GravitySettings gravity;
-    ContactSettings contacts;
-    WallSettings walls;
+    TimeSettings time;                 ///< [time]
+    std::vector<ParticleGroup> groups; ///< [[particles]], in scene order (ids are given group by group)
+    GravitySettings gravity;           ///< [gravity]
+    ContactSettings contacts;          ///< [contacts]
+    WallSettings walls;                ///< [walls]
     std::vector<SegmentWall> segments; ///< [[segments]], in scene order
-    DragSettings drag;
-    AttractorSettings attractor;
-    VelocityThresholdSettings velocity_threshold;
-    NumericsSettings numerics;
-    RelaxSettings relax;
-    OutputSettings output;
-    RenderSettings render;
+    DragSettings drag;                 ///< [drag]
+    AttractorSettings attractor;       ///< [attractor]
+    VelocityThresholdSettings velocity_threshold; ///< [velocity_threshold]
+    NumericsSettings numerics;         ///< [numerics]
+    RelaxSettings relax;               ///< [relax]
+    OutputSettings output;             ///< [output]
+    RenderSettings render;             ///< [render]
 };
 
 /// Parses and validates a scene file, then applies `overrides` ("dotted.key=value", as --set).
@@ -235,12 +248,13 @@ PARTICLES_API std::vector<std::string> sceneKeys();
 /// which names the file, line and key, and for Simulation::create, which gets Scenes built in code.
 PARTICLES_API std::string stateConflict(Precision precision, StateForm state);
 
+/// The scene file's spelling of each value ("lattice", "float32", "displacement", …).
 PARTICLES_API const char* toString(SpawnKind kind);
-PARTICLES_API const char* toString(Precision precision);
-PARTICLES_API const char* toString(StateForm state);
-PARTICLES_API const char* toString(DashpotVelocity velocity);
-PARTICLES_API const char* toString(SqrtMode mode);
-PARTICLES_API const char* toString(CollisionResponse response);
-PARTICLES_API const char* toString(Integrator integrator);
+PARTICLES_API const char* toString(Precision precision);            ///< "float32", "float64", "mixed"
+PARTICLES_API const char* toString(StateForm state);                ///< "displacement", "absolute"
+PARTICLES_API const char* toString(DashpotVelocity velocity);       ///< "lagged", "extrapolated"
+PARTICLES_API const char* toString(SqrtMode mode);                  ///< "exact", "rsqrt", …
+PARTICLES_API const char* toString(CollisionResponse response);     ///< "force", "impulse"
+PARTICLES_API const char* toString(Integrator integrator);          ///< "position_verlet", …
 
 } // namespace particles

@@ -9,6 +9,7 @@
 
 namespace particles {
 
+/// One [[segments]] entry.
 struct SegmentWall {
     std::array<double, 2> from{0.0, 0.0}; ///< (unit: m) one end, inside the world
     std::array<double, 2> to{0.0, 0.0};   ///< (unit: m) the other end; length > 0

@@ -22,18 +22,18 @@ namespace particles {
 struct Observables {
     double kinetic_energy = 0.0;   ///< Σ ½ m v² with the step-centred velocity (unit: J)
     double potential_energy = 0.0; ///< springs of contacts and walls, and gravity (unit: J)
-    double total_energy = 0.0;
+    double total_energy = 0.0;     ///< kinetic + potential (unit: J)
     double max_overlap = 0.0;      ///< largest δ over contacts and walls (unit: m)
     std::int64_t contact_count = 0; ///< disk-disk pairs in contact
 };
 
 /// One frame in particle-id order (ids 0…N−1), double precision.
 struct Snapshot {
-    std::int64_t step = 0;
-    double time = 0.0;
+    std::int64_t step = 0;        ///< the step of this frame
+    double time = 0.0;            ///< simulated time (unit: s)
     std::vector<double> position; ///< N × 2, interleaved x, y
     std::vector<double> velocity; ///< N × 2; v_n = (x_n − x_{n−1})/dt + a_n·dt/2
-    Observables observables;
+    Observables observables;      ///< of this step
 };
 
 /// FNV-1a (64 bits) over the raw bytes of the snapshot's positions, then its velocities: the
@@ -43,8 +43,8 @@ PARTICLES_API std::uint64_t stateHash(const Snapshot& snapshot);
 
 /// Per-particle constants in id order.
 struct ParticleConstants {
-    std::vector<double> radius;
-    std::vector<double> mass;
+    std::vector<double> radius; ///< (unit: m)
+    std::vector<double> mass;   ///< (unit: kg)
 };
 
 /// What the overlap monitor (docs/numerics.md H5) has recorded since step 0: carried by a
@@ -61,24 +61,31 @@ struct OverlapHistory {
 /// The exact engine state, in memory order, enough to continue bit for bit. Values are stored as
 /// double: every float32 value is exactly representable.
 struct Checkpoint {
-    std::int64_t step = 0;
-    double time = 0.0;
-    double dt = 0.0;
+    std::int64_t step = 0;   ///< the step of this state
+    double time = 0.0;       ///< simulated time (unit: s)
+    double dt = 0.0;         ///< the time step the state was made with (unit: s)
     int precision_bits = 32; ///< 32 float32, 64 float64, 3264 mixed (float64 x, y; float32 the rest)
-    std::vector<std::int64_t> id;
-    std::vector<double> x, y, dx, dy, ax, ay, radius, inv_mass;
+    std::vector<std::int64_t> id; ///< the particle id of each slot (memory order)
+    std::vector<double> x;        ///< position x per slot (unit: m)
+    std::vector<double> y;        ///< position y per slot (unit: m)
+    std::vector<double> dx;       ///< displacement x − x_prev per slot (unit: m)
+    std::vector<double> dy;       ///< displacement y − y_prev per slot (unit: m)
+    std::vector<double> ax;       ///< acceleration x per slot (unit: m/s²)
+    std::vector<double> ay;       ///< acceleration y per slot (unit: m/s²)
+    std::vector<double> radius;   ///< per slot (unit: m)
+    std::vector<double> inv_mass; ///< 1/m per slot (unit: 1/kg)
     /// numerics.dashpot_velocity = "extrapolated" only: the accelerations of the step before
     /// (a_prev), held in memory for the engine's own recovery; not stored in trajectory files.
-    std::vector<double> prev_ax, prev_ay;
+    std::vector<double> prev_ax, prev_ay; ///< a_prev per slot (extrapolated dashpot only)
     /// The overlap monitor's record up to this step; restore() continues from it.
     OverlapHistory overlap;
 };
 
 /// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.
 struct PARTICLES_API RelaxReport {
-    bool ran = false;
-    bool converged = false;
-    std::int64_t steps = 0;
+    bool ran = false;                 ///< the scene has [relax]
+    bool converged = false;           ///< the target was reached within max_steps
+    std::int64_t steps = 0;           ///< relaxation steps taken
     double initial_max_overlap = 0.0; ///< (unit: m) largest overlap over contacts and walls at spawn
     double final_max_overlap = 0.0;   ///< (unit: m) after relaxation
     double target_overlap = 0.0;      ///< (unit: m) max_overlap × R_min
@@ -94,6 +101,7 @@ struct LoadedFrame {
     std::vector<double> radius;    ///< N, or empty (then the group's radius)
     std::vector<double> mass;      ///< N, or empty (then density · π r²)
 };
+/// Reads the last frame of an H5MD file (readLastFrame() of particles::h5md).
 using FrameLoader = std::function<LoadedFrame(const std::string& path)>;
 
 /// Seconds spent per stage of the step (LAMMPS-style breakdown), keyed by the pipeline's stage
@@ -102,9 +110,10 @@ using FrameLoader = std::function<LoadedFrame(const std::string& path)>;
 /// pipeline order ("contacts", "walls", "drag", "attractor", …). A new effect appears here by its
 /// name without any change to this struct.
 struct PhaseTimes {
+    /// One stage: its name and its seconds.
     struct Phase {
-        std::string name;
-        double seconds = 0.0;
+        std::string name;      ///< "integrate", "grid", "contacts", …
+        double seconds = 0.0;  ///< wall time summed over the steps (unit: s)
     };
     std::vector<Phase> phases; ///< in step order
     double output = 0.0;       ///< filled by the caller (writer, renderer)
@@ -127,14 +136,14 @@ struct PhaseTimes {
 /// Time-step analysis (docs/numerics.md §1).
 struct TimeStepInfo {
     double dt = 0.0;                 ///< the step in use
-    bool dt_auto = true;
+    bool dt_auto = true;             ///< dt chosen by the engine (time.dt = "auto")
     double contact_time = 0.0;       ///< t_c of the stiffest, lightest contact (0: no contacts)
     double steps_per_contact = 0.0;  ///< t_c / dt
     double dt_critical = 0.0;        ///< linear stability limit of a dense pile with damping
     double dt_ceiling = 0.0;         ///< 0.3 · dt_critical, the most "auto" ever picks
-    double mass_min = 0.0;
-    double radius_max = 0.0;
-    double radius_min = 0.0;
+    double mass_min = 0.0;           ///< the lightest disk (unit: kg)
+    double radius_max = 0.0;         ///< the largest radius (unit: m)
+    double radius_min = 0.0;         ///< the smallest radius (unit: m)
     /// Impact speed at which the stiffest, lightest contact overlaps by 1 % of the smallest radius
     /// (δ_max ≈ v/ω0, docs/numerics.md H5): 0.01·R_min·ω0. 0 without contacts or walls.
     double design_speed = 0.0;
@@ -176,6 +185,7 @@ struct PARTICLES_API ExecutionProfile {
     std::vector<double> stripeSeconds() const;
 };
 
+/// How Simulation::create() builds and runs the engine (not physics: results are the same).
 struct SimulationOptions {
     bool force_dt = false;           ///< accept a dt above the stable limit (with a warning)
     /// Time every task of every phase (executionProfile()). Off: the hot path is unchanged (one
@@ -188,6 +198,9 @@ struct SimulationOptions {
     const Checkpoint* resume_from = nullptr;
 };
 
+/// The engine: create() it from a Scene and an Executor, advance() it, read it through
+/// snapshot() / observables() / checkpoint(). An observer at a cadence (a writer, a renderer) is
+/// the caller's loop: advance(K), read, repeat (as `particles run` does every output.every steps).
 class PARTICLES_API Simulation {
 public:
     virtual ~Simulation() = default;
@@ -209,8 +222,8 @@ public:
     /// The largest overlap seen over contacts and walls since step 0 (unit: m), with its step; a
     /// run restored from a checkpoint includes what the checkpoint recorded.
     virtual double maxOverlapSeen() const = 0;
-    virtual std::int64_t maxOverlapStep() const = 0;
-    virtual const RelaxReport& relaxReport() const = 0;
+    virtual std::int64_t maxOverlapStep() const = 0;     ///< the step of maxOverlapSeen()
+    virtual const RelaxReport& relaxReport() const = 0;  ///< what [relax] did before step 0
 
     /// Advances `steps` steps. Throws SimulationError naming the particle id, its position, the
     /// step and the likely cause when a value turns non-finite or a disk leaves the world. The
@@ -218,27 +231,27 @@ public:
     /// before to get the last good state back (what `particles run` does before it exits).
     virtual void advance(std::int64_t steps) = 0;
 
-    virtual std::int64_t step() const = 0;
-    virtual double time() const = 0;
-    virtual double dt() const = 0;
-    virtual std::size_t particleCount() const = 0;
-    virtual const Scene& scene() const = 0;
-    virtual const TimeStepInfo& timeStepInfo() const = 0;
+    virtual std::int64_t step() const = 0;                  ///< steps done since step 0
+    virtual double time() const = 0;                        ///< simulated time (unit: s)
+    virtual double dt() const = 0;                          ///< the time step (unit: s)
+    virtual std::size_t particleCount() const = 0;          ///< the disks
+    virtual const Scene& scene() const = 0;                 ///< the scene it was created from
+    virtual const TimeStepInfo& timeStepInfo() const = 0;   ///< the time-step analysis
 
     /// The effects in the pipeline, in execution order, one line each.
     virtual std::vector<std::string> pipeline() const = 0;
     /// Bytes of engine memory per particle and in total (grid included).
     virtual std::size_t memoryBytes() const = 0;
 
-    virtual void snapshot(Snapshot& out) const = 0;
-    virtual Observables observables() const = 0;
-    virtual ParticleConstants constants() const = 0;
-    virtual void checkpoint(Checkpoint& out) const = 0;
+    virtual void snapshot(Snapshot& out) const = 0;         ///< the frame of this step, id order
+    virtual Observables observables() const = 0;            ///< the observables of this step
+    virtual ParticleConstants constants() const = 0;        ///< radii and masses, id order
+    virtual void checkpoint(Checkpoint& out) const = 0;     ///< the exact state, for restore()
     /// Replaces the state, and the overlap monitor's record (warnings not yet taken are dropped),
     /// by a checkpoint of the same scene. Throws ConfigError on a mismatch.
     virtual void restore(const Checkpoint& checkpoint) = 0;
 
-    virtual const PhaseTimes& phaseTimes() const = 0;
+    virtual const PhaseTimes& phaseTimes() const = 0;       ///< seconds per stage since the last reset
     /// Clears phaseTimes() and the execution profile.
     virtual void resetPhaseTimes() = 0;
     /// The execution profile since the last resetPhaseTimes(); empty unless options.profile.
@@ -248,13 +261,14 @@ public:
 
     /// Grid layout, for `info` and the scaling tool (0 when the scene has no contacts).
     struct GridInfo {
-        int cells_x = 0, cells_y = 0;
-        double cell_size = 0.0;
-        int stripes = 0;
-        int stripe_width = 0;
-        char stripe_axis = 'x';
+        int cells_x = 0;              ///< cells along x
+        int cells_y = 0;              ///< cells along y
+        double cell_size = 0.0;       ///< (unit: m)
+        int stripes = 0;              ///< stripes of cell columns (or rows)
+        int stripe_width = 0;         ///< cells per stripe across
+        char stripe_axis = 'x';       ///< 'x': stripes of columns; 'y': of rows
     };
-    virtual GridInfo gridInfo() const = 0;
+    virtual GridInfo gridInfo() const = 0; ///< the grid of the contact search
 };
 
 /// Estimates engine memory for a scene before building it (for `info` and a refusal to start a

@@ -45,9 +45,13 @@
 
 namespace particles {
 
+/// An 8-bit RGBA colour.
 struct Rgba8 {
-    std::uint8_t r = 0, g = 0, b = 0, a = 255;
-    friend bool operator==(const Rgba8&, const Rgba8&) = default;
+    std::uint8_t r = 0; ///< red
+    std::uint8_t g = 0; ///< green
+    std::uint8_t b = 0; ///< blue
+    std::uint8_t a = 255; ///< alpha (255: opaque)
+    friend bool operator==(const Rgba8&, const Rgba8&) = default; ///< every channel equal
 };
 
 /// The fixed colours of a frame (opaque), chosen per colour map (Colormap::palette()).
@@ -81,20 +85,24 @@ struct FramePalette {
 /// Smallest drawn disk radius (unit: px): √2/2, so a disk covers at least the pixel its centre
 /// falls in.
 inline constexpr double kMinDiskRadiusPx = 0.7072;
+/// The Mesa release this library was built against (Debian's libosmesa6 version, e.g.
+/// "22.3.6-1+deb12u2"; "unknown (osmesa X)" where the package database does not say).
+PARTICLES_API std::string mesaVersion();
+
 /// Width of an outline, measured inward from the disk's edge (unit: px).
 inline constexpr double kOutlineWidthPx = 1.0;
 
 /// A colour map: fraction of the scale in [0, 1] → colour, sampled into kSamples 8-bit entries,
 /// with the frame colours that go with it (FramePalette).
-class Colormap {
+class PARTICLES_API Colormap {
 public:
-    static constexpr int kSamples = 1024;
+    static constexpr int kSamples = 1024; ///< samples of the map
     /// "heat" (the seed's blue → green → yellow → red, linear between equally spaced stops) or
     /// "viridis" (perceptually uniform; matplotlib's, CC0). Throws ConfigError for another name.
     static const Colormap& byName(std::string_view name);
-    static std::vector<std::string> names();
+    static std::vector<std::string> names(); ///< the maps byName() knows
 
-    const std::string& name() const { return m_name; }
+    const std::string& name() const { return m_name; } ///< "heat", "viridis"
     /// The colour for `fraction` (clamped to [0, 1]; NaN counts as 0): the nearest sample.
     Rgba8 at(double fraction) const;
     /// The map's colour for a speed on the scale [0, max_speed].
@@ -108,7 +116,7 @@ public:
         if (fraction >= 1.0) return kSamples - 1;
         return static_cast<int>(fraction * (kSamples - 1) + 0.5);
     }
-    const std::array<Rgba8, kSamples>& samples() const { return m_samples; }
+    const std::array<Rgba8, kSamples>& samples() const { return m_samples; } ///< the sampled colours
     /// Background, letterbox and line colours for this map (see FramePalette).
     const FramePalette& palette() const { return m_palette; }
 
@@ -122,28 +130,34 @@ private:
 };
 
 /// World → image pixel mapping (see the file comment).
-struct FrameMapping {
+struct PARTICLES_API FrameMapping {
     double scale = 1.0;        ///< pixels per world unit
     double offset_x = 0.0;     ///< pixel x of world x = 0
     double offset_y = 0.0;     ///< pixel y (down) of world y = world height
-    double world_height = 0.0;
-    int width = 0, height = 0; ///< image size (unit: px)
+    double world_height = 0.0; ///< H (unit: m)
+    int width = 0;             ///< image width (unit: px)
+    int height = 0;            ///< image height (unit: px)
     /// The world's rectangle in whole pixels: columns [x0, x1), rows [y0, y1).
-    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int x0 = 0;
+    int y0 = 0; ///< see x0
+    int x1 = 0; ///< see x0
+    int y1 = 0; ///< see x0
 
+    /// The mapping of a world of `world_size` into a width × height image.
     static FrameMapping fit(std::array<double, 2> world_size, int width, int height);
-    double pixelX(double x) const { return offset_x + scale * x; }
-    double pixelY(double y) const { return offset_y + scale * (world_height - y); }
+    double pixelX(double x) const { return offset_x + scale * x; } ///< image x of world x
+    double pixelY(double y) const { return offset_y + scale * (world_height - y); } ///< image y (down) of world y
 };
 
 /// An RGBA image, 8 bits per channel, rows from the top, no padding.
-struct Image {
-    int width = 0, height = 0;
-    std::vector<std::uint8_t> rgba;
+struct PARTICLES_API Image {
+    int width = 0;                  ///< (unit: px)
+    int height = 0;                 ///< (unit: px)
+    std::vector<std::uint8_t> rgba; ///< width × height × 4 bytes
 
-    void resize(int w, int h);
-    Rgba8 at(int x, int y) const;
-    void set(int x, int y, Rgba8 c);
+    void resize(int w, int h);       ///< w × h pixels (contents unspecified)
+    Rgba8 at(int x, int y) const;    ///< the pixel in column x, row y (0 at the top)
+    void set(int x, int y, Rgba8 c); ///< sets that pixel
 };
 
 /// How disks reach the frame buffer (see osmesa's notes in the README, "particles render").
@@ -152,9 +166,9 @@ enum class DiskMethod {
     Points,  ///< one GL_POINTS sprite per disk, sorted by screen tile; circle by discard
     Binned,  ///< disks counting-sorted into screen cells on the CPU; one full-screen pass
 };
-const char* toString(DiskMethod method);
+PARTICLES_API const char* toString(DiskMethod method); ///< "auto", "points", "binned"
 /// "auto", "points", "binned"; throws ConfigError otherwise.
-DiskMethod diskMethodFromString(std::string_view name);
+PARTICLES_API DiskMethod diskMethodFromString(std::string_view name);
 
 /// What a disk's colour shows (render.color_by, `--color-by`); the legend is titled by it.
 enum class ColorBy {
@@ -163,22 +177,23 @@ enum class ColorBy {
     Id,    ///< the disk's id on [0, N − 1]: where the disks of one region went
     Force, ///< |F| on [0, max_force] (unit: N): the frame's force values (FrameRenderer::render)
 };
-const char* toString(ColorBy by);
+PARTICLES_API const char* toString(ColorBy by); ///< "speed", "group", "id", "force"
 /// "speed", "group", "id", "force"; throws ConfigError otherwise (naming `what`, e.g. the option).
-ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
+PARTICLES_API ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
 
+/// How FrameRenderer draws (the [render] table and `render`'s options).
 struct RenderOptions {
     int width = 1280;                 ///< (unit: px) 1…16384
-    int height = 720;
-    std::string colormap = "heat";
-    ColorBy color_by = ColorBy::Speed;
+    int height = 720;                 ///< (unit: px) 1…16384
+    std::string colormap = "heat";    ///< Colormap::byName()
+    ColorBy color_by = ColorBy::Speed; ///< what the colours show
     double max_speed = 1.0;           ///< top of the colour scale for ColorBy::Speed (unit: m/s), > 0
     double max_force = 1.0;           ///< top of the colour scale for ColorBy::Force (unit: N), > 0
     bool grid = false;                ///< the engine's hash-grid cell lines
     bool outlines = false;            ///< each disk's rim in the palette's outline colour
     bool contacts = false;            ///< a line between the centres of touching disks
     bool legend = true;               ///< colour scale and the time (frames ≥ 128 × 96; render/legend.hpp)
-    DiskMethod method = DiskMethod::Auto;
+    DiskMethod method = DiskMethod::Auto; ///< how disks reach the frame buffer
     /// Width of RenderSubject::lines (unit: px): ≥ 1, or 0 for autoLineWidth(width, height).
     double line_width = 0.0;
 };
@@ -186,11 +201,11 @@ struct RenderOptions {
 /// The automatic width of RenderSubject::lines (unit: px): 2 at 1280 × 720, in proportion to the
 /// frame's smaller side (1 at 360, 3 at 1080, 6 at 2160), rounded to whole pixels so that a wall
 /// along a pixel edge covers whole columns or rows; at least 1.
-double autoLineWidth(int width, int height);
+PARTICLES_API double autoLineWidth(int width, int height);
 
 /// What stays the same from frame to frame.
 struct RenderSubject {
-    std::array<double, 2> world_size{0.0, 0.0};
+    std::array<double, 2> world_size{0.0, 0.0}; ///< (unit: m)
     std::vector<double> radius;       ///< per particle, id order (unit: m)
     AttractorSettings attractor;      ///< drawn when enabled: circle of its radius at p(t)
     /// Static straight lines in the palette's line colour, clipped to the world (see the file
@@ -205,17 +220,20 @@ struct RenderSubject {
 /// order (spawn.cpp), group k holding its `count` disks (a list: its positions). A file group
 /// without a count takes what is left of `particles`, when it is the only such group. Throws
 /// ConfigError when the sizes cannot be known or do not add up to `particles`.
-std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles);
+PARTICLES_API std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles);
 
 /// The scene's box walls as RenderSubject::lines: one per side in walls.sides (left x = 0, right
 /// x = W, bottom y = 0, top y = H, each the whole side), none when walls are not enabled.
-std::vector<std::array<double, 4>> wallLines(const Scene& scene);
+PARTICLES_API std::vector<std::array<double, 4>> wallLines(const Scene& scene);
 
 /// The engine's hash grid (HashGrid::configure): cells of side ≥ 2·r_max, at most
 /// max(4N, 1024) of them, whole cells filling the world.
-struct GridGeometry {
-    int cells_x = 0, cells_y = 0;
-    double cell_x = 0.0, cell_y = 0.0; ///< (unit: m)
+struct PARTICLES_API GridGeometry {
+    int cells_x = 0;     ///< cells along x
+    int cells_y = 0;     ///< cells along y
+    double cell_x = 0.0; ///< cell width (unit: m)
+    double cell_y = 0.0; ///< cell height (unit: m)
+    /// The grid the engine builds for these disks in this world.
     static GridGeometry ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius);
 };
 
@@ -226,7 +244,8 @@ struct RenderTimes {
     double legend = 0.0;   ///< CPU: colour bar and time drawn into the read-back image
 };
 
-class FrameRenderer {
+/// Draws frames offscreen (see the file comment); one GL context per renderer.
+class PARTICLES_API FrameRenderer {
 public:
     /// Creates the offscreen context (OSMesa core profile 3.3) and the GL objects. Throws
     /// ConfigError for bad options, IoError when no context can be made.
@@ -237,12 +256,12 @@ public:
     /// |F| per disk, id order (unit: N), needed by ColorBy::Force only (ConfigError when its size
     /// is not the disks').
     virtual void render(const Snapshot& snapshot, Image& out, const std::vector<double>& force) = 0;
-    void render(const Snapshot& snapshot, Image& out) { render(snapshot, out, {}); }
+    void render(const Snapshot& snapshot, Image& out) { render(snapshot, out, {}); } ///< without forces
 
     /// The method in use (Auto resolved at creation).
     virtual DiskMethod method() const = 0;
-    virtual const FrameMapping& mapping() const = 0;
-    virtual const RenderTimes& times() const = 0;
+    virtual const FrameMapping& mapping() const = 0; ///< world → pixel mapping of the frames
+    virtual const RenderTimes& times() const = 0;    ///< of the last render()
     /// GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6".
     virtual std::string glDescription() const = 0;
 };
@@ -250,14 +269,14 @@ public:
 /// The automatic colour scale (render.max_speed = "auto"; the force scale of ColorBy::Force): the
 /// 99th percentile of the values over the frames given, rounded up to 1, 2, 2.5 or 5 × 10^k; the
 /// largest value when that is 0; 1 when every value is 0. Which frames: scaleWindowEnd().
-class AutoScale {
+class PARTICLES_API AutoScale {
 public:
     /// One frame's values (speeds, forces), any order.
     void add(const std::vector<double>& values);
     /// One frame's speeds.
     void addSpeeds(const Snapshot& snapshot);
-    double value() const;
-    int frames() const { return m_frames; }
+    double value() const;                     ///< the scale from the frames added so far
+    int frames() const { return m_frames; }   ///< frames added
 
 private:
     double m_p99 = 0.0, m_max = 0.0;
@@ -271,24 +290,24 @@ private:
 /// trajectory stored every 1000 steps and a render every 200 steps judge the same seconds of
 /// the run. Returns how many of `times` (the frames' times, increasing) are in it.
 inline constexpr double kAutoScaleFraction = 0.1;
-inline constexpr std::size_t kAutoScaleMinFrames = 2;
-std::size_t scaleWindowFrames(const std::vector<double>& times);
+inline constexpr std::size_t kAutoScaleMinFrames = 2; ///< see kAutoScaleFraction
+PARTICLES_API std::size_t scaleWindowFrames(const std::vector<double>& times); ///< see kAutoScaleFraction
 /// Smallest of 1, 2, 2.5, 5 × 10^k that is ≥ value (value > 0).
-double niceCeil(double value);
+PARTICLES_API double niceCeil(double value);
 
 /// The attractor's position at time t: linear between keyframes, held before the first and
 /// after the last (as the engine moves it).
-std::array<double, 2> attractorPosition(const AttractorSettings& attractor, double time);
+PARTICLES_API std::array<double, 2> attractorPosition(const AttractorSettings& attractor, double time);
 
 // --- output --------------------------------------------------------------------------------
 
 /// Writes `image` as an 8-bit RGB PNG (zlib `level` 0…9), through a temporary file in the same
 /// folder renamed at the end: `path` is whole or absent. Throws IoError.
-void writePng(const std::string& path, const Image& image, int level = 6);
+PARTICLES_API void writePng(const std::string& path, const Image& image, int level = 6);
 
 /// Where frames go: PNG files or an ffmpeg pipe. Nothing appears under the final name before
 /// finish(); abort() (and the destructor of an unfinished sink) removes what was written.
-class FrameSink {
+class PARTICLES_API FrameSink {
 public:
     virtual ~FrameSink() = default;
     /// Queues a copy of the frame; the encoding runs on the sink's thread while the caller goes
@@ -296,33 +315,35 @@ public:
     virtual void write(const Image& frame) = 0;
     /// Waits for the queued frames, closes, moves the output to its final name. Throws IoError.
     virtual void finish() = 0;
-    virtual void abort() noexcept = 0;
-    virtual std::int64_t framesWritten() const = 0;
+    virtual void abort() noexcept = 0;              ///< stops and removes what was written
+    virtual std::int64_t framesWritten() const = 0; ///< frames encoded so far
     /// Seconds write() spent waiting for the encoder (the encoder is the bottleneck when large).
     virtual double waitSeconds() const = 0;
 };
 
+/// An MP4 through ffmpeg (openVideo()).
 struct VideoOptions {
     std::string path;                 ///< final file (.mp4)
-    int width = 0, height = 0;        ///< even (yuv420p)
-    double fps = 30.0;
+    int width = 0;                    ///< even (yuv420p) (unit: px)
+    int height = 0;                   ///< even (unit: px)
+    double fps = 30.0;                ///< frames per second of the video
     int crf = 20;                     ///< x264 quality (lower is better, 18–28 sensible)
     std::string preset = "veryfast";  ///< x264 speed/size trade-off
     std::string ffmpeg = "ffmpeg";    ///< program, looked up on PATH unless it holds a '/'
 };
 /// Starts ffmpeg (raw RGBA on its stdin → H.264 yuv420p MP4 in a temporary file). Throws
 /// ConfigError for an odd size, IoError when ffmpeg is not found or cannot start.
-std::unique_ptr<FrameSink> openVideo(const VideoOptions& options);
+PARTICLES_API std::unique_ptr<FrameSink> openVideo(const VideoOptions& options);
 
 /// PNG files DIR/frame_000000.png, … (created, with the folder, as frames come; each file
 /// appears whole). `level` as writePng.
-std::unique_ptr<FrameSink> openPngSequence(const std::string& directory, int level = 1);
+PARTICLES_API std::unique_ptr<FrameSink> openPngSequence(const std::string& directory, int level = 1);
 /// The file name of frame `index` in a PNG sequence.
-std::string pngSequenceName(std::int64_t index);
+PARTICLES_API std::string pngSequenceName(std::int64_t index);
 
 /// Full path of `program` found on PATH (or `program` itself when it holds a '/' and is
 /// executable); empty when there is none.
-std::string findProgram(const std::string& program);
+PARTICLES_API std::string findProgram(const std::string& program);
 
 // --- input ---------------------------------------------------------------------------------
 
@@ -330,19 +351,19 @@ std::string findProgram(const std::string& program);
 /// position [frames, N, 2] and its step and time, velocity when stored (else every disk is at
 /// rest), radius [N] (required), box/edges; /parameters/scene when written by `particles run`.
 /// HDF5 is read here, in particles::render, through particles::h5md's internal helpers.
-class TrajectoryReader {
+class PARTICLES_API TrajectoryReader {
 public:
     /// Throws IoError: missing file, not HDF5, not H5MD, or no radius.
     static std::unique_ptr<TrajectoryReader> open(const std::string& path);
     virtual ~TrajectoryReader() = default;
 
-    virtual std::int64_t frameCount() const = 0;
-    virtual std::int64_t step(std::int64_t frame) const = 0;
-    virtual double time(std::int64_t frame) const = 0;
-    virtual std::size_t particleCount() const = 0;
-    virtual bool hasVelocity() const = 0;
-    virtual const std::vector<double>& radius() const = 0;
-    virtual std::array<double, 2> box() const = 0;
+    virtual std::int64_t frameCount() const = 0;              ///< complete frames
+    virtual std::int64_t step(std::int64_t frame) const = 0;  ///< the step of a frame
+    virtual double time(std::int64_t frame) const = 0;        ///< its time (unit: s)
+    virtual std::size_t particleCount() const = 0;            ///< disks per frame
+    virtual bool hasVelocity() const = 0;                     ///< velocities are stored
+    virtual const std::vector<double>& radius() const = 0;    ///< per disk (unit: m)
+    virtual std::array<double, 2> box() const = 0;            ///< the world's size (unit: m)
     /// The resolved scene stored by `particles run` (empty when absent).
     virtual const std::string& sceneToml() const = 0;
     /// Reads frame `frame` (positions, velocities; observables left at zero). Throws IoError.

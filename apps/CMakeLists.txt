@@ -2,6 +2,7 @@ add_executable(particles
   main.cpp
   run_command.cpp
   info_command.cpp
+  export_command.cpp
   terminal.cpp
   render_command.cpp
   sweep_command.cpp

@@ -58,5 +58,6 @@ Subcommand addRenderCommand(CLI::App& app);
 Subcommand addSweepCommand(CLI::App& app);
 Subcommand addScaleCommand(CLI::App& app);
 Subcommand addAccuracyCommand(CLI::App& app);
+Subcommand addExportCommand(CLI::App& app);
 
 } // namespace particles::app

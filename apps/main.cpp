@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
 
     const std::vector<Subcommand> subcommands = {
         addRunCommand(app), addInfoCommand(app), addRenderCommand(app), addSweepCommand(app), addScaleCommand(app),
-        addAccuracyCommand(app),
+        addAccuracyCommand(app), addExportCommand(app),
     };
 
     try {

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "engine_setup.hpp"
+#include "particles/export.hpp"
 #include "particles/h5md.hpp"
 #include "terminal.hpp"
 
@@ -195,8 +196,13 @@ int runCommand(const RunArgs& args) {
     if (writer && sim->step() != last_frame_step) writeFrame();
     const std::int64_t frames = writer ? writer->frameCount() : 0;
     if (writer) writer->close();
+    if (writer && scene.output.xdmf) {
+        // output.xdmf: the sidecar names the frames stored, so it is written once they all are.
+        writeXdmf(*TrajectoryFrames::open(trajectory), xdmfSidecarPath(trajectory));
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!args.quiet) printSummary(*sim, *executor, sim->step() - first_step, wall, output_s, trajectory, frames);
+    if (!args.quiet && writer && scene.output.xdmf) fmt::print("xdmf: {}\n", xdmfSidecarPath(trajectory));
     if (stopRequested()) {
         fmt::print(stderr, "particles: stopped by signal {} at step {}{}\n", stopSignal(), sim->step(),
                    writer ? "; continue with: particles run --resume " + trajectory + " --steps " + std::to_string(total_steps)

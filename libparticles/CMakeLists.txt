@@ -66,6 +66,10 @@ endif()
 add_library(particles_h5md STATIC
   src/io/h5md_writer.cpp
   src/io/h5md_reader.cpp
+  src/io/export/trajectory_frames.cpp
+  src/io/export/xdmf_writer.cpp
+  src/io/export/lammps_data.cpp
+  src/io/export/lammps_dump.cpp
 )
 add_library(particles::h5md ALIAS particles_h5md)
 target_include_directories(particles_h5md PUBLIC include PRIVATE src ${HDF5_INCLUDE_DIRS})

@@ -10,6 +10,8 @@ packages=(
   libosmesa6-dev ffmpeg
   python3 python3-h5py python3-matplotlib python3-numpy
   slurm-wlm munge   # the Slurm sweep test (scripts/slurm/test-local-slurm.sh) starts its own daemons
+  python3-gsd       # `particles export --to gsd` writes through it (scripts/export-gsd); the interop tests read GSD with it
+  lammps python3-paraview python3-mdanalysis   # the interop tests: LAMMPS, ParaView's XDMF reader, MDAnalysis open our files
 )
 
 missing=()

@@ -156,3 +156,22 @@ else()
   add_dependencies(hard_case_tests particles)
 endif()
 gtest_discover_tests(hard_case_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# `particles export` opened by the real clients (issue 15, docs/interop.md): python3-gsd, ParaView's
+# XDMF readers (pvpython), LAMMPS (lmp), each a Debian package of scripts/setup-system.sh; a case
+# whose client is missing is skipped (77). Interop.Run writes the trajectories the others read.
+if(NOT PARTICLES_SANITIZE)
+  set(PARTICLES_INTEROP_WORK "${CMAKE_CURRENT_BINARY_DIR}/interop")
+  foreach(interop_case run gsd xdmf lammps-data lammps-dump bad-input)
+    add_test(NAME Interop.${interop_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/interop_test.py
+              $<TARGET_FILE:particles> ${PARTICLES_INTEROP_WORK} ${interop_case})
+    set_tests_properties(Interop.${interop_case} PROPERTIES
+      SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV}")
+    if(interop_case STREQUAL "run")
+      set_tests_properties(Interop.run PROPERTIES FIXTURES_SETUP interop_trajectory)
+    else()
+      set_tests_properties(Interop.${interop_case} PROPERTIES FIXTURES_REQUIRED interop_trajectory)
+    endif()
+  endforeach()
+endif()

@@ -156,6 +156,9 @@ struct OutputSettings {
     /// The stored type of each frame's position and velocity values: "float64", or "float32"
     /// (rounded to nearest). Checkpoints stay float64 whatever this says: --resume stays exact.
     enum class Storage { Float64, Float32 } precision = Storage::Float64;
+    /// Also write TRAJ.xmf beside the trajectory when the run ends (docs/interop.md): ParaView
+    /// opens the HDF5 file through it.
+    bool xdmf = false;
 };
 
 /// [render]: `particles render` (docs/render.md).

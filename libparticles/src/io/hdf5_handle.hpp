@@ -404,6 +404,22 @@ std::vector<T> readAll(const Hdf5Context& context, hid_t dataset, hid_t memory_t
     return values;
 }
 
+/// Reads row `frame` of a [frames, n, components] dataset into `out` (n × components doubles,
+/// converted by HDF5 from the stored type): one frame of a trajectory's positions or velocities.
+inline void readFrameRows(const Hdf5Context& context, hid_t dataset, const std::string& name, std::int64_t frame,
+                          std::size_t n, std::size_t components, std::vector<double>& out) {
+    out.resize(n * components);
+    if (n == 0) return;
+    const hsize_t start[3] = {static_cast<hsize_t>(frame), 0, 0};
+    const hsize_t count[3] = {1, static_cast<hsize_t>(n), static_cast<hsize_t>(components)};
+    const Dataspace file_space(context.check(H5Dget_space(dataset), "get the dataspace of", name));
+    context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+                        "select a frame of", name);
+    const Dataspace memory_space(context.check(H5Screate_simple(3, count, nullptr), "create a dataspace"));
+    context.checkStatus(H5Dread(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT, out.data()),
+                        "read", name + " frame " + std::to_string(frame));
+}
+
 /// Reads a one-element attribute converted to `memory_type`.
 template <class T>
 T readAttribute(const Hdf5Context& context, hid_t file, const std::string& object,

@@ -178,17 +178,7 @@ private:
     }
 
     void readFrame(const Dataset& dataset, const char* name, std::int64_t frame, std::vector<double>& out) const {
-        out.resize(2 * m_count);
-        if (m_count == 0) return;
-        const hsize_t start[3] = {static_cast<hsize_t>(frame), 0, 0};
-        const hsize_t count[3] = {1, static_cast<hsize_t>(m_count), 2};
-        const Dataspace file_space(m_context.check(H5Dget_space(dataset.get()), "get the dataspace of", name));
-        m_context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
-                              "select a frame of", name);
-        const Dataspace memory_space(m_context.check(H5Screate_simple(3, count, nullptr), "create a dataspace"));
-        m_context.checkStatus(
-            H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT, out.data()), "read",
-            std::string(name) + " frame " + std::to_string(frame));
+        detail::readFrameRows(m_context, dataset.get(), name, frame, m_count, 2, out);
     }
 
     Hdf5Context m_context;

@@ -1,10 +1,10 @@
-// [output]: the H5MD trajectory, its frame interval, and how its frames are stored.
+// [output]: the H5MD trajectory, its frame interval, how its frames are stored, and its XDMF sidecar.
 #include "io/scene/scene_tables.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"trajectory", "every", "compression", "precision"};
+constexpr std::string_view kKeys[] = {"trajectory", "every", "compression", "precision", "xdmf"};
 constexpr std::string_view kCompressionNames[] = {"none", "deflate"};
 constexpr std::string_view kPrecisionNames[] = {"float64", "float32"};
 
@@ -24,6 +24,7 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         scene.output.precision = in.choice(*n, t.path("precision"), kPrecisionNames) == "float32"
                                      ? OutputSettings::Storage::Float32
                                      : OutputSettings::Storage::Float64;
+    if (const toml::node* n = t.get("xdmf")) scene.output.xdmf = in.boolean(*n, t.path("xdmf"));
 }
 
 void write(TomlWriter& out, const Scene& scene) {
@@ -32,6 +33,7 @@ void write(TomlWriter& out, const Scene& scene) {
     out.integer("every", scene.output.every);
     out.string("compression", kCompressionNames[scene.output.compression == OutputSettings::Compression::Deflate ? 1 : 0]);
     out.string("precision", kPrecisionNames[scene.output.precision == OutputSettings::Storage::Float32 ? 1 : 0]);
+    out.boolean("xdmf", scene.output.xdmf);
 }
 
 } // namespace

@@ -24,7 +24,7 @@ SimulationOptions simulationOptions(const EngineArgs& args) {
     SimulationOptions options;
     options.force_dt = args.force;
     options.reorder_every = args.reorder_every;
-    options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
+    options.frame_loader = [](const std::string& path) { return readStartingFrame(path); };
     return options;
 }
 

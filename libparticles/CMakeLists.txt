@@ -66,6 +66,7 @@ endif()
 add_library(particles_h5md STATIC
   src/io/h5md_writer.cpp
   src/io/h5md_reader.cpp
+  src/io/lammps_data_reader.cpp
   src/io/export/trajectory_frames.cpp
   src/io/export/xdmf_writer.cpp
   src/io/export/lammps_data.cpp

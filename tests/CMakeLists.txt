@@ -158,11 +158,12 @@ endif()
 gtest_discover_tests(hard_case_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 
 # `particles export` opened by the real clients (issue 15, docs/interop.md): python3-gsd, ParaView's
-# XDMF readers (pvpython), LAMMPS (lmp), each a Debian package of scripts/setup-system.sh; a case
+# XDMF reader (pvpython), LAMMPS (lmp), MDAnalysis (the 3d layout), each a Debian package of
+# scripts/setup-system.sh; layout-3d checks that our own readers read that layout; a case
 # whose client is missing is skipped (77). Interop.Run writes the trajectories the others read.
 if(NOT PARTICLES_SANITIZE)
   set(PARTICLES_INTEROP_WORK "${CMAKE_CURRENT_BINARY_DIR}/interop")
-  foreach(interop_case run gsd xdmf lammps-data lammps-dump bad-input)
+  foreach(interop_case run gsd xdmf lammps-data lammps-dump mdanalysis layout-3d bad-input)
     add_test(NAME Interop.${interop_case}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/interop/interop_test.py
               $<TARGET_FILE:particles> ${PARTICLES_INTEROP_WORK} ${interop_case})

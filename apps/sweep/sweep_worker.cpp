@@ -129,7 +129,7 @@ int runWorker(const WorkerArgs& args) {
         SimulationOptions options;
         options.force_dt = args.force;
         options.reorder_every = args.reorder_every;
-        options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
+        options.frame_loader = [](const std::string& path) { return readStartingFrame(path); };
         std::vector<std::string> warnings;
         sim = Simulation::create(scene, *executor, options, &warnings);
         warn(warnings);

@@ -6,14 +6,20 @@ interop_test.py BINARY WORKDIR CASE, run by ctest (tests/CMakeLists.txt), one CA
                with deflate and output.xdmf = true (WORKDIR/traj.h5, WORKDIR/traj32.h5 + .xmf)
   gsd          python3-gsd reads the GSD export: frames, positions, velocities, diameters, masses, box
   xdmf         ParaView's XDMF reader (pvpython) reads the sidecar: point count, coordinates of the
-               first and last frames, radius
+               first and last frames, radius (2d layout float64, float32 + deflate; 3d layout)
   lammps-data  LAMMPS (lmp) reads the data file, runs 0 steps, writes it back: count, box, positions,
                velocities, total mass
   lammps-dump  LAMMPS reads the last frame of the dump into the data file's atoms (read_dump)
-  bad-input    a 3D file, a file without positions, an unknown format, an unwritable output: the exit
+  mdanalysis   MDAnalysis opens the 3d layout (output.h5md_layout = "3d", topology: our GSD export):
+               frame count, positions of a frame, the box, times, velocities
+  layout-3d    the 3d layout holds the 2d one's values with z = 0; our own readers read it:
+               `render --from` (the same PNG), `--resume` (the same frames), `spawn = "file"`;
+               a 3D file with a non-zero z is refused
+  bad-input    a 4D file, a file without positions, an unknown format, an unwritable output: the exit
                status, a message naming the problem, and no output file
 Exit 77 (skipped) when the client program is not installed.
 """
+import importlib
 import os
 import shutil
 import subprocess
@@ -26,6 +32,7 @@ BINARY, WORK, CASE = sys.argv[1], sys.argv[2], sys.argv[3]
 SCENE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "small.toml")
 TRAJ = os.path.join(WORK, "traj.h5")
 TRAJ32 = os.path.join(WORK, "traj32.h5")
+TRAJ3D = os.path.join(WORK, "traj3d.h5")
 
 
 def skip(why):
@@ -35,7 +42,7 @@ def skip(why):
 
 def particles(*args, expect=0):
     r = subprocess.run([BINARY, *args], capture_output=True, text=True)
-    assert r.returncode == expect, f"particles {' '.join(args)}: exit {r.returncode}, expected {expect}\n{r.stdout}{r.stderr}"
+    assert expect is None or r.returncode == expect, f"particles {' '.join(args)}: exit {r.returncode}, expected {expect}\n{r.stdout}{r.stderr}"
     return r
 
 
@@ -44,10 +51,10 @@ def stored(path):
     with h5py.File(path, "r") as f:
         g = f["/particles/all"]
         frames = int(g.attrs["frames"])
-        return dict(frames=frames, position=g["position/value"][:frames].astype(float),
-                    velocity=g["velocity/value"][:frames].astype(float), step=g["position/step"][:frames],
+        return dict(frames=frames, position=g["position/value"][:frames, :, :2].astype(float),
+                    velocity=g["velocity/value"][:frames, :, :2].astype(float), step=g["position/step"][:frames],
                     time=g["position/time"][:frames], radius=g["radius"][()], mass=g["mass"][()],
-                    edges=g["box/edges"][()], kinetic=f["/observables/kinetic_energy/value"][:frames])
+                    edges=f["/parameters/box"][()], kinetic=f["/observables/kinetic_energy/value"][:frames])
 
 
 def case_run():
@@ -57,20 +64,26 @@ def case_run():
     # output.xdmf = true: `run` writes traj32.xmf itself (the xdmf case reads it).
     particles("run", SCENE, "-o", TRAJ32, "-q", "--set", "output.precision=float32", "--set", "output.compression=deflate",
               "--set", "output.xdmf=true")
+    particles("run", SCENE, "-o", TRAJ3D, "-q", "--set", "output.h5md_layout=3d")
     assert stored(TRAJ)["frames"] == 4
     assert not os.path.exists(TRAJ[:-3] + ".xmf") and os.path.exists(TRAJ32[:-3] + ".xmf")
 
 
-def case_gsd():
+def client(module, package):
+    """The Python module of a client program, or skip the case when its Debian package is missing."""
     try:
-        import gsd.hoomd
+        return importlib.import_module(module)
     except ImportError:
-        skip("python3-gsd is not installed")
+        skip(f"{package} is not installed")
+
+
+def case_gsd():
+    gsd_hoomd = client("gsd.hoomd", "python3-gsd")
     out = os.path.join(WORK, "traj.gsd")
     particles("export", TRAJ, "--to", "gsd", "-o", out)
     ref = stored(TRAJ)
     centre = ref["edges"] / 2.0
-    with gsd.hoomd.open(out, "rb") as t:
+    with gsd_hoomd.open(out, "rb") as t:
         assert len(t) == ref["frames"], (len(t), ref["frames"])
         for k, s in enumerate(t):
             assert s.configuration.step == ref["step"][k]
@@ -121,9 +134,9 @@ def case_xdmf():
     script = os.path.join(WORK, "read_xdmf.py")
     with open(script, "w") as f:
         f.write(XDMF_READ)
-    for traj in (TRAJ, TRAJ32):
+    for traj in (TRAJ, TRAJ32, TRAJ3D):
         xmf = traj[:-3] + ".xmf"
-        if traj == TRAJ:
+        if traj != TRAJ32:
             particles("export", traj, "--to", "xdmf")
         else:  # written by `run` (output.xdmf = true): the same text as the export's
             again = os.path.join(WORK, "again.xmf")
@@ -141,6 +154,7 @@ def case_xdmf():
             for label, k in (("first", 0), ("last", ref["frames"] - 1)):
                 points = got[label + "_points"]
                 assert points.shape == (len(ref["radius"]), 3), points.shape
+                assert not points[:, 2].any()
                 assert np.array_equal(points[:, :2].astype(float), ref["position"][k]), f"{reader} {label} positions"
                 assert np.array_equal(got[label + "_radius"].astype(float), ref["radius"])
                 assert np.array_equal(got[label + "_velocity"][:, :2].astype(float), ref["velocity"][k])
@@ -208,6 +222,30 @@ write_data written.data
         assert velocities[i + 1][:2] == list(ref["velocity"][last][i]), (i, velocities[i + 1])
     print(f"lammps-data: lmp reads {n} atoms, mass {mass}, positions and velocities of frame {last} equal")
 
+    # The file LAMMPS wrote spawns the same disks here (spawn = "file", by the .data extension).
+    scene = os.path.join(WORK, "from_lammps.toml")
+    spawn_scene(scene, written)
+    spawned = os.path.join(WORK, "from_lammps.h5")
+    particles("run", scene, "-o", spawned, "-q")
+    first = stored(spawned)
+    assert np.array_equal(first["position"][0], ref["position"][last])
+    assert np.array_equal(first["radius"], ref["radius"])
+    # LAMMPS stores the density m / (4/3 pi r^3) and we multiply back: equal to rounding.
+    assert np.allclose(first["mass"], ref["mass"], rtol=1e-14, atol=0)
+    print(f"lammps-data: LAMMPS's write_data spawns the same {n} disks")
+
+    # A broken row is refused naming the file and the line, exit 2, no trajectory.
+    broken = os.path.join(WORK, "broken.data")
+    lines = open(written).read().splitlines()
+    row = next(i for i, l in enumerate(lines) if l.startswith("1 1 ")) + 1
+    lines[row - 1] = "1 1 oops 1.0 2.0 3.0 0"
+    open(broken, "w").write("\n".join(lines) + "\n")
+    spawn_scene(scene, broken, frames=False)
+    never = os.path.join(WORK, "never_lammps.h5")
+    r = particles("run", scene, "-o", never, expect=2)
+    assert f"{broken}:{row}: 'oops' is not a number (diameter)" in r.stderr, r.stderr
+    assert not os.path.exists(never)
+
 
 def case_lammps_dump():
     data = os.path.join(WORK, "first.data")
@@ -232,18 +270,105 @@ write_data dumped.data
     print(f"lammps-dump: lmp read_dump takes step {ref['step'][last]}: positions and velocities equal")
 
 
+def spawn_scene(path, source, group="", frames=True):
+    """A one-step scene whose one group spawns from `source` (every step a frame when `frames`)."""
+    with open(path, "w") as f:
+        f.write(f'[world]\nsize = [40.0, 30.0]\n\n[time]\ndt = 1e-4\nsteps = 1\n\n'
+                f'[[particles]]\nspawn = "file"\nfile = "{source}"\n{group}' + ("\n[output]\nevery = 1\n" if frames else ""))
+
+
+def stored_3d(path):
+    with h5py.File(path, "r") as f:
+        g = f["/particles/all"]
+        return dict(position=g["position/value"][()], velocity=g["velocity/value"][()], time=g["position/time"][()],
+                    edges=g["box/edges/value"][()], edge_steps=g["box/edges/step"][()], step=g["position/step"][()],
+                    dimension=g["box"].attrs["dimension"])
+
+
+def case_mdanalysis():
+    mda = client("MDAnalysis", "python3-mdanalysis")
+    topology = os.path.join(WORK, "traj3d.gsd")
+    particles("export", TRAJ3D, "--to", "gsd", "-o", topology)
+    ref = stored(TRAJ)  # the same run in the 2d layout
+    # MDAnalysis 2.4 knows no "m" as a length unit: lengths are unitless, convert_units=False.
+    u = mda.Universe(topology, TRAJ3D, format="H5MD", convert_units=False)
+    assert len(u.trajectory) == ref["frames"], (len(u.trajectory), ref["frames"])
+    assert len(u.atoms) == len(ref["radius"])
+    for k in (0, ref["frames"] - 1):
+        ts = u.trajectory[k]
+        # MDAnalysis keeps float32 coordinates: ours rounded to nearest float32.
+        assert np.array_equal(ts.positions[:, :2], ref["position"][k].astype(np.float32)), k
+        assert np.array_equal(ts.positions[:, 2], np.zeros(len(ref["radius"]), np.float32))
+        assert np.array_equal(ts.velocities[:, :2], ref["velocity"][k].astype(np.float32)), k
+        assert ts.time == ref["time"][k] and ts.data["step"] == ref["step"][k]
+        assert np.allclose(ts.dimensions[:2], ref["edges"]) and ts.dimensions[2] == 2 * ref["radius"].max()
+        assert np.array_equal(ts.dimensions[3:], [90, 90, 90])
+        assert ts.data["kinetic_energy"] == ref["kinetic"][k]
+    print(f"mdanalysis: Universe(gsd, h5md): {len(u.trajectory)} frames, positions, box, times equal")
+
+
+def case_layout_3d():
+    flat, deep = stored(TRAJ), stored_3d(TRAJ3D)
+    n = len(flat["radius"])
+    assert deep["dimension"] == 3 and deep["position"].shape == (flat["frames"], n, 3)
+    assert np.array_equal(deep["position"][..., :2], flat["position"]) and not deep["position"][..., 2].any()
+    assert np.array_equal(deep["velocity"][..., :2], flat["velocity"]) and not deep["velocity"][..., 2].any()
+    assert np.array_equal(deep["edges"][0], np.diag([*flat["edges"], 2 * flat["radius"].max()]))
+    assert np.array_equal(deep["edge_steps"], flat["step"])
+
+    # --resume continues a 3d file bit for bit, edges included.
+    resumed = os.path.join(WORK, "resumed3d.h5")
+    particles("run", SCENE, "-o", resumed, "-q", "--steps", "400", "--set", "output.h5md_layout=3d")
+    particles("run", "--resume", resumed, "--steps", "600", "-q")
+    again = stored_3d(resumed)
+    for key in ("position", "velocity", "time", "edges", "edge_steps"):
+        assert np.array_equal(again[key], deep[key]), key
+
+    # spawn = "file" from a 3d file: the disks of its last frame.
+    scene = os.path.join(WORK, "spawn3d.toml")
+    spawn_scene(scene, TRAJ3D)
+    spawned = os.path.join(WORK, "spawned3d.h5")
+    particles("run", scene, "-o", spawned, "-q")
+    first = stored(spawned)
+    assert np.array_equal(first["position"][0], flat["position"][-1])
+    assert np.array_equal(first["radius"], flat["radius"]) and np.array_equal(first["mass"], flat["mass"])
+
+    # render --from draws the 3d file as the 2d one, pixel for pixel.
+    if particles("render", "--help", expect=None).returncode == 0:
+        stills = [os.path.join(WORK, f"still_{name}.png") for name in ("2d", "3d")]
+        for traj, png in zip((TRAJ, TRAJ3D), stills):
+            particles("render", "--from", traj, "--still", png, "--width", "160", "--height", "120")
+        assert open(stills[0], "rb").read() == open(stills[1], "rb").read()
+
+    # A 3D file whose z is not 0 is refused, naming the row.
+    tilted = os.path.join(WORK, "tilted.h5")
+    with h5py.File(tilted, "w") as f:
+        g = f.create_group("/particles/all")
+        p = np.zeros((1, 3, 3))
+        p[0, 2] = [1.0, 1.0, 0.5]
+        g["position/value"], g["position/step"], g["position/time"] = p, [0], [0.0]
+        g["radius"], g["box/edges"] = np.full(3, 0.5), [40.0, 30.0]
+    spawn_scene(scene, tilted, group="radius = 0.5\ndensity = 1.0\n", frames=False)
+    r = particles("run", scene, "-o", os.path.join(WORK, "never.h5"), expect=2)
+    assert "is 3D: row 2 has z = 0.5" in r.stderr, r.stderr
+    assert not os.path.exists(os.path.join(WORK, "never.h5"))
+    r = particles("render", "--from", tilted, "--still", os.path.join(WORK, "never.png"), expect=1)
+    assert "is 3D: row 2" in r.stderr, r.stderr
+    print("layout-3d: 2d values with z = 0; resume, spawn and render read it; non-zero z refused")
+
+
 def case_bad_input():
-    flat = os.path.join(WORK, "three_d.h5")
+    flat = os.path.join(WORK, "four_d.h5")  # [frames, N, 3] is the 3d layout: layout-3d tests it
     with h5py.File(flat, "w") as f:
         g = f.create_group("/particles/all")
-        g["position/value"] = np.zeros((2, 5, 3))
+        g["position/value"] = np.zeros((2, 5, 4))
         g["position/step"] = np.arange(2)
         g["position/time"] = np.arange(2.0)
     nopos = os.path.join(WORK, "no_positions.h5")
     with h5py.File(nopos, "w") as f:
         f.create_group("/particles/all")
     checks = [
-        ((flat, "--to", "lammps-dump", "-o", os.path.join(WORK, "bad1.dump")), 1, "3D positions"),
+        ((flat, "--to", "lammps-dump", "-o", os.path.join(WORK, "bad1.dump")), 1, "4D positions"),
         ((flat, "--to", "gsd", "-o", os.path.join(WORK, "bad2.gsd")), 1, "[frames, N, 2]"),
         ((nopos, "--to", "xdmf", "-o", os.path.join(WORK, "bad3.xmf")), 1, "/particles/all/position/value"),
         ((TRAJ, "--to", "vtk", "-o", os.path.join(WORK, "bad4.vtk")), 2, "vtk"),
@@ -263,7 +388,8 @@ def case_bad_input():
 
 
 CASES = {"run": case_run, "gsd": case_gsd, "xdmf": case_xdmf, "lammps-data": case_lammps_data,
-         "lammps-dump": case_lammps_dump, "bad-input": case_bad_input}
+         "lammps-dump": case_lammps_dump, "mdanalysis": case_mdanalysis, "layout-3d": case_layout_3d,
+         "bad-input": case_bad_input}
 
 if __name__ == "__main__":
     CASES[CASE]()

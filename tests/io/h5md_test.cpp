@@ -1205,14 +1205,27 @@ TEST_F(H5mdTest, ReadLastFrameOfAnotherWritersFile) {
     EXPECT_THROW(readResumeData(path), IoError);
 }
 
-TEST_F(H5mdTest, ReadLastFrameRejectsThreeDimensions) {
+// 3D vectors read as 2D only when every z is 0 (the 3d layout, tests/interop: Interop.layout-3d).
+TEST_F(H5mdTest, ReadLastFrameRejectsThreeDimensionsWithNonZeroZ) {
     const std::string path = file("three_d.h5");
-    writeForeignFile(path, "atoms", 3, 3, false);
+    writeForeignFile(path, "atoms", 3, 3, false); // last frame, row 0: (100, 100.5, 101)
     try {
         readLastFrame(path);
         FAIL() << "expected IoError";
     } catch (const IoError& error) {
-        EXPECT_NE(std::string(error.what()).find("dimension 3 not supported"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find("is 3D: row 0 has z = 101"), std::string::npos) << error.what();
+        EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
+    }
+}
+
+TEST_F(H5mdTest, ReadLastFrameRejectsFourDimensions) {
+    const std::string path = file("four_d.h5");
+    writeForeignFile(path, "atoms", 3, 4, false);
+    try {
+        readLastFrame(path);
+        FAIL() << "expected IoError";
+    } catch (const IoError& error) {
+        EXPECT_NE(std::string(error.what()).find("dimension 4 not supported"), std::string::npos) << error.what();
         EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
     }
 }

@@ -39,8 +39,9 @@ struct TrajectoryContents {
     StoredDataset position, velocity, radius_dataset, id_dataset, mass_dataset;
 };
 
-/// A `particles run` trajectory: /particles/all with position (and velocity) [frames, N, 2],
-/// id, radius, mass [N], box/edges [2]. Throws IoError naming the file and what is missing.
+/// A `particles run` trajectory: /particles/all with position (and velocity) [frames, N, 2] (or
+/// [frames, N, 3] with z = 0: the 3d layout), id, radius, mass [N], /parameters/box [2].
+/// Throws IoError naming the file and what is missing.
 class TrajectoryFrames {
 public:
     static std::unique_ptr<TrajectoryFrames> open(const std::string& path);

@@ -45,6 +45,7 @@ namespace particles {
 struct FrameStorage {
     bool deflate = false;  ///< HDF5's shuffle filter, then deflate (zlib) at kDeflateLevel
     bool float32 = false;  ///< float32 values (rounded to nearest) instead of float64
+    bool three_d = false;  ///< output.h5md_layout = "3d": [frames, N, 3] with z = 0 (docs/interop.md)
     static constexpr int kDeflateLevel = 1; ///< zlib's level: measured in docs/run.md
 };
 FrameStorage frameStorage(const OutputSettings& output);
@@ -88,5 +89,14 @@ ResumeData readResumeData(const std::string& path);
 /// The last frame of any H5MD file (ours or another writer's): positions from
 /// /particles/<first group>/position, velocity/radius/mass when present. Throws IoError.
 LoadedFrame readLastFrame(const std::string& path);
+
+/// A LAMMPS data file (atom_style sphere, 2D: z = 0) as a starting state: disks in LAMMPS id
+/// order, mass = density · 4/3 π r³ as LAMMPS computes it (docs/interop.md). Throws IoError
+/// "FILE:LINE: …".
+LoadedFrame readLammpsData(const std::string& path);
+
+/// What `spawn = "file"` reads: a LAMMPS data file by its extension (.data, .lmp, .lammps),
+/// else the last frame of an H5MD file.
+LoadedFrame readStartingFrame(const std::string& path);
 
 } // namespace particles

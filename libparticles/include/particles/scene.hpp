@@ -159,6 +159,9 @@ struct OutputSettings {
     /// Also write TRAJ.xmf beside the trajectory when the run ends (docs/interop.md): ParaView
     /// opens the HDF5 file through it.
     bool xdmf = false;
+    /// "2d": [frames, N, 2] (H5MD as `particles` reads and writes it); "3d": [frames, N, 3] with
+    /// z = 0 and box/edges a time series, the layout MDAnalysis opens (docs/interop.md).
+    enum class Layout { TwoD, ThreeD } h5md_layout = Layout::TwoD;
 };
 
 /// [render]: `particles render` (docs/render.md).

@@ -6,6 +6,8 @@
 //   - time-dependent: a group with value [frames, N, 2] (or [frames, N] for radius, mass): the
 //     last frame is read;
 //   - time-independent: a dataset [N, 2] (or [N]).
+// Vectors [.., N, 3] whose z are all 0 (our 3d layout, a 3D writer's planar system) read as [.., N, 2];
+// a non-zero z is refused with the row that has it.
 // Any stored numeric type is read through H5T_NATIVE_DOUBLE: HDF5 converts float32 and integers.
 // The particle group is /particles/all when present, else the first group under /particles in
 // name order. The last frame of an element is the last row that its value, step and time (where
@@ -126,7 +128,9 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
                         std::to_string(rank) + (time_dependent ? " (frames, N" : " (N") +
                         (components == 1 ? ")" : ", 2)"));
     }
-    if (components != 1 && dims.back() != static_cast<hsize_t>(components)) {
+    // 3D vectors with z = 0 (our 3d layout, a 3D writer's planar system) read as 2D ones.
+    const auto stored = components == 1 ? std::size_t{1} : static_cast<std::size_t>(dims.back());
+    if (components != 1 && stored != 2 && stored != 3) {
         context.invalid("'" + path + "': dimension " + std::to_string(dims.back()) +
                         " not supported (particles is 2D)");
     }
@@ -151,24 +155,28 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
                         std::to_string(*particle_count));
     }
 
-    std::vector<double> values(static_cast<std::size_t>(n) * static_cast<std::size_t>(components));
+    std::vector<double> values(static_cast<std::size_t>(n) * stored);
     if (values.empty()) return values;
     if (!time_dependent) {
         context.checkStatus(
             H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
             "read", path);
+    } else if (rank == 3) {
+        detail::readFrameRows(context, dataset.get(), path, static_cast<std::int64_t>(frames - 1),
+                              static_cast<std::size_t>(n), stored, values);
         return values;
+    } else {
+        const hsize_t start[2] = {frames - 1, 0};
+        const hsize_t count[2] = {1, n};
+        const Dataspace file_space(context.check(H5Dget_space(dataset.get()), "get the dataspace of", path));
+        context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+                            "select the last frame of", path);
+        const Dataspace memory_space(context.check(H5Screate_simple(2, count, nullptr), "create a dataspace"));
+        context.checkStatus(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
+                                    H5P_DEFAULT, values.data()),
+                            "read the last frame of", path);
     }
-    const hsize_t start[3] = {frames - 1, 0, 0};
-    const hsize_t count[3] = {1, n, static_cast<hsize_t>(components)};
-    const Dataspace file_space(context.check(H5Dget_space(dataset.get()), "get the dataspace of", path));
-    context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
-                        "select the last frame of", path);
-    const Dataspace memory_space(
-        context.check(H5Screate_simple(static_cast<int>(rank), count, nullptr), "create a dataspace"));
-    context.checkStatus(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
-                                H5P_DEFAULT, values.data()),
-                        "read the last frame of", path);
+    if (components != 1) detail::keepPlanar(context, path, stored, values);
     return values;
 }
 

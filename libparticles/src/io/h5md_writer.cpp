@@ -26,6 +26,10 @@
 //                               @precision_bits: that slot's, mirrored; current: soft link to
 //                               that slot; id, x, …, inv_mass: soft links to current/<name>, so
 //                               that /checkpoint reads as one state (h5py, scripts/check_h5md.py)
+// The 3d layout (output.h5md_layout = "3d", for MDAnalysis; ThreeDLayout below) differs in:
+// position and velocity value [F, N, 3] with z = 0; box @dimension 3, @boundary str[3], edges a
+// time series (step, time, value float64[F, 3, 3] = diag(W, H, D)); @unit "s" on the times and
+// "m s-1" on the velocities.
 //
 // Crash safety: a run killed at any moment (SIGKILL; not a power loss, nothing is fsync'ed)
 // leaves a file that reads back up to its last complete frame, with the checkpoint of a complete
@@ -79,6 +83,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -125,6 +130,37 @@ struct TimeSeries {
     int frame_rank = 0;  ///< rank of one frame of value: 0 (observables) or 2 ([N, 2])
     std::array<hsize_t, 2> frame_dims{0, 0};
 };
+
+/// output.h5md_layout = "3d" (the layout MDAnalysis reads, docs/interop.md): positions and
+/// velocities [frames, N, 3] with z = 0, and box/edges a time series of 3 × 3 matrices
+/// diag(W, H, D), D the largest diameter (the slab the disks fill).
+struct ThreeDLayout {
+    TimeSeries edges;
+    std::array<double, 9> matrix{};
+    std::vector<double> padded; ///< one frame's N × 3 values
+};
+
+/// H5MD's @unit as a variable-length string: h5py reads it as str (a fixed-length one as bytes,
+/// which MDAnalysis's unit lookup does not match).
+void writeUnit(const Hdf5Context& context, hid_t file, const std::string& object, const char* unit) {
+    const Datatype type(context.check(H5Tcopy(H5T_C_S1), "create a string type"));
+    context.checkStatus(H5Tset_size(type.get(), H5T_VARIABLE), "size a string type");
+    context.checkStatus(H5Tset_cset(type.get(), H5T_CSET_UTF8), "set a string character set");
+    const Dataspace scalar = scalarSpace(context);
+    writeAttribute(context, file, object, "unit", type.get(), type.get(), scalar.get(), &unit);
+}
+
+/// The columns of a frame in `layout`: x, y (2D) or x, y, 0 (3D).
+const void* framed(const std::vector<double>& xy, ThreeDLayout* layout) {
+    if (layout == nullptr) return xy.data();
+    const std::size_t n = xy.size() / 2;
+    layout->padded.assign(3 * n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        layout->padded[3 * i] = xy[2 * i];
+        layout->padded[3 * i + 1] = xy[2 * i + 1];
+    }
+    return layout->padded.data();
+}
 
 /// Creates @step, @time, @dt and @precision_bits of `checkpoint` on the group `object`.
 void writeStateAttributes(const Hdf5Context& context, hid_t file, const std::string& object,
@@ -217,13 +253,14 @@ void setFrames(const Hdf5Context& context, hid_t dataset, const std::string& nam
 class FileWriter final : public H5mdWriter {
 public:
     FileWriter(Hdf5Context context, File file, hsize_t particle_count, std::int64_t frames,
-               std::vector<TimeSeries> series, int committed_slot)
+               std::vector<TimeSeries> series, int committed_slot, std::optional<ThreeDLayout> three_d = {})
         : m_context(std::move(context)), m_file(std::move(file)), m_particle_count(particle_count),
-          m_frames(frames), m_series(std::move(series)), m_slot(committed_slot) {}
+          m_frames(frames), m_series(std::move(series)), m_slot(committed_slot), m_three_d(std::move(three_d)) {}
 
     ~FileWriter() override {
         detail::ErrorPrintingOff quiet;
         m_series.clear();
+        m_three_d.reset();
         m_file.reset();
     }
 
@@ -244,10 +281,11 @@ public:
         for (std::size_t s = 0; s < m_series.size(); ++s) {
             const void* value = nullptr;
             hid_t type = H5T_NATIVE_DOUBLE;
+            ThreeDLayout* layout = m_three_d ? &*m_three_d : nullptr;
             if (s == 0) {
-                value = snapshot.position.data();
+                value = framed(snapshot.position, layout);
             } else if (s == 1) {
-                value = snapshot.velocity.data();
+                value = framed(snapshot.velocity, layout);
             } else if (s < 2 + reals.size()) {
                 value = reals[s - 2];
             } else {
@@ -256,6 +294,7 @@ public:
             }
             append(m_series[s], snapshot.step, snapshot.time, type, value);
         }
+        if (m_three_d) append(m_three_d->edges, snapshot.step, snapshot.time, H5T_NATIVE_DOUBLE, m_three_d->matrix.data());
         // The rows first, then the count that makes them part of the trajectory.
         flush();
         const std::int64_t frames = m_frames + 1;
@@ -323,6 +362,7 @@ public:
         detail::ErrorPrintingOff quiet;
         if (!m_file.valid()) return;
         m_series.clear();
+        m_three_d.reset();
         m_context.checkStatus(m_file.close(), "close");
     }
 
@@ -430,6 +470,7 @@ private:
     std::int64_t m_frames = 0;
     std::vector<TimeSeries> m_series;  // position, velocity, 4 real observables, contact_count
     int m_slot = -1;                   // the committed checkpoint slot, -1 before the first
+    std::optional<ThreeDLayout> m_three_d; // output.h5md_layout = "3d"
 };
 
 /// The series in the order FileWriter::writeFrame() fills them.
@@ -446,6 +487,7 @@ FrameStorage frameStorage(const OutputSettings& output) {
     FrameStorage storage;
     storage.deflate = output.compression == OutputSettings::Compression::Deflate;
     storage.float32 = output.precision == OutputSettings::Storage::Float32;
+    storage.three_d = output.h5md_layout == OutputSettings::Layout::ThreeD;
     return storage;
 }
 
@@ -500,20 +542,30 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
         writeAttribute(context, f, detail::kFrameCountGroup, detail::kFrameCountAttribute, H5T_STD_I64LE,
                        H5T_NATIVE_INT64, scalar.get(), &frames);
     }
+    const FrameStorage& storage = parameters.storage;
+    const hsize_t components = storage.three_d ? 3 : 2;
     createGroup(context, f, "/particles/all/box");
+    std::optional<ThreeDLayout> three_d;
     {
-        const std::int32_t dimension = 2;
+        const auto dimension = static_cast<std::int32_t>(components);
         const Dataspace scalar = scalarSpace(context);
         writeAttribute(context, f, "/particles/all/box", "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32,
                        scalar.get(), &dimension);
         const Datatype type = detail::makeStringType(context, 4);
-        const hsize_t two = 2;
-        const Dataspace space = simpleSpace(context, 1, &two);
-        const char boundary[] = "nonenone"; // two fixed-length strings of 4 bytes
+        const Dataspace space = simpleSpace(context, 1, &components);
+        const char boundary[] = "nonenonenone"; // fixed-length strings of 4 bytes, one per dimension
         writeAttribute(context, f, "/particles/all/box", "boundary", type.get(), type.get(), space.get(),
                        boundary);
-        writeDataset(context, f, "/particles/all/box/edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &two,
-                     parameters.box.data());
+        if (storage.three_d) {
+            three_d.emplace();
+            three_d->edges = createTimeSeries(context, f, "/particles/all/box/edges", H5T_IEEE_F64LE, 2, {3, 3});
+            double diameter = 0.0;
+            for (const double r : constants.radius) diameter = std::max(diameter, 2.0 * r);
+            three_d->matrix = {parameters.box[0], 0, 0, 0, parameters.box[1], 0, 0, 0, diameter > 0.0 ? diameter : 1.0};
+        } else {
+            writeDataset(context, f, "/particles/all/box/edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &components,
+                         parameters.box.data());
+        }
     }
 
     // Per-particle constants, id order.
@@ -534,11 +586,17 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     const auto paths = seriesPaths();
     // Position and velocity as output.precision and output.compression say (the readers convert
     // any float type to double and undo the filters); everything else float64 and unfiltered.
-    const FrameStorage& storage = parameters.storage;
     if (storage.deflate) keepFreedHeapForDeflate();
     const hid_t frame_type = storage.float32 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
-    series.push_back(createTimeSeries(context, f, paths[0], frame_type, 2, {count, 2}, storage.deflate));
-    series.push_back(createTimeSeries(context, f, paths[1], frame_type, 2, {count, 2}, storage.deflate));
+    series.push_back(createTimeSeries(context, f, paths[0], frame_type, 2, {count, components}, storage.deflate));
+    series.push_back(createTimeSeries(context, f, paths[1], frame_type, 2, {count, components}, storage.deflate));
+    if (storage.three_d) {
+        // H5MD's unit attributes where MDAnalysis 2.4 knows the SI name ("s", "m s-1"); it knows no
+        // "m", and refuses a length unit it does not know, so lengths carry none (docs/interop.md).
+        for (const std::string& path : {paths[0] + "/time", paths[1] + "/time", three_d->edges.time_name})
+            writeUnit(context, f, path, "s");
+        writeUnit(context, f, paths[1] + "/value", "m s-1");
+    }
     createGroup(context, f, "/observables");
     for (std::size_t s = 2; s < paths.size(); ++s) {
         const hid_t type = s + 1 == paths.size() ? H5T_STD_I64LE : H5T_IEEE_F64LE;
@@ -611,7 +669,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     }
 
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
-    return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series), -1);
+    return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series), -1,
+                                        std::move(three_d));
 }
 
 std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
@@ -646,8 +705,22 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
         if (H5Pget_nfilters(create.get()) > 0) keepFreedHeapForDeflate(); // frames appended deflated
     }
     const hsize_t particle_count = series[0].frame_dims[0];
-    if (series[0].frame_dims[1] != 2 || series[1].frame_dims != series[0].frame_dims)
-        context.invalid("position and velocity are not both [frames, N, 2]");
+    const hsize_t components = series[0].frame_dims[1];
+    if ((components != 2 && components != 3) || series[1].frame_dims != series[0].frame_dims)
+        context.invalid("position and velocity are not both [frames, N, 2] (or N, 3: the 3d layout)");
+    std::optional<ThreeDLayout> three_d;
+    std::vector<const TimeSeries*> every_series;
+    for (const TimeSeries& s : series) every_series.push_back(&s);
+    if (components == 3) {
+        three_d.emplace();
+        three_d->edges = openTimeSeries(context, f, "/particles/all/box/edges", 2);
+        const std::string& name = three_d->edges.value_name;
+        const auto rows = detail::readAll<double>(context, three_d->edges.value.get(), H5T_NATIVE_DOUBLE, name);
+        if (three_d->edges.frame_dims != std::array<hsize_t, 2>{3, 3} || rows.size() < 9)
+            context.invalid("'" + name + "' is not a series of 3 x 3 box matrices");
+        std::copy(rows.begin(), rows.begin() + 9, three_d->matrix.begin());
+        every_series.push_back(&three_d->edges);
+    }
     for (const char* slot_name : detail::kCheckpointSlots) {
         const std::string id_path = std::string(slot_name) + "/id";
         Dataset ids = openDataset(context, f, id_path);
@@ -662,7 +735,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     // the middle of a frame, series of unequal length) and frames past the checkpoint (killed
     // between a frame and its checkpoint) are dropped.
     auto kept = static_cast<hsize_t>(committed);
-    for (const TimeSeries& s : series) {
+    for (const TimeSeries* series_of : every_series) {
+        const TimeSeries& s = *series_of;
         hsize_t frames = kept;
         frames = std::min(frames, extentOf(context, s.step.get(), s.step_name));
         frames = std::min(frames, extentOf(context, s.time.get(), s.time_name));
@@ -683,14 +757,14 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
         context.checkStatus(H5Awrite(attribute.get(), H5T_NATIVE_INT64, &frames), "write", full);
         context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     }
-    for (const TimeSeries& s : series) {
-        setFrames(context, s.step.get(), s.step_name, kept);
-        setFrames(context, s.time.get(), s.time_name, kept);
-        setFrames(context, s.value.get(), s.value_name, kept);
+    for (const TimeSeries* s : every_series) {
+        setFrames(context, s->step.get(), s->step_name, kept);
+        setFrames(context, s->time.get(), s->time_name, kept);
+        setFrames(context, s->value.get(), s->value_name, kept);
     }
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     return std::make_unique<FileWriter>(std::move(context), std::move(file), particle_count,
-                                        static_cast<std::int64_t>(kept), std::move(series), slot);
+                                        static_cast<std::int64_t>(kept), std::move(series), slot, std::move(three_d));
 }
 
 } // namespace particles

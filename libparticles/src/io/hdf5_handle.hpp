@@ -404,12 +404,34 @@ std::vector<T> readAll(const Hdf5Context& context, hid_t dataset, hid_t memory_t
     return values;
 }
 
-/// Reads row `frame` of a [frames, n, components] dataset into `out` (n × components doubles,
-/// converted by HDF5 from the stored type): one frame of a trajectory's positions or velocities.
+/// Rows of `components` values (2, or 3: H5MD's 3D vectors, the 3d layout) as rows of x, y.
+/// Throws IoError naming `name` when a row's z is not 0: particles is 2D.
+inline void keepPlanar(const Hdf5Context& context, const std::string& name, std::size_t components,
+                       std::vector<double>& values) {
+    if (components == 2) return;
+    if (components != 3) context.invalid("'" + name + "' holds " + std::to_string(components) + "D vectors: particles is 2D");
+    const std::size_t n = values.size() / 3;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (values[3 * i + 2] != 0.0) {
+            context.invalid("'" + name + "' is 3D: row " + std::to_string(i) + " has z = " + std::to_string(values[3 * i + 2]) +
+                            " (particles reads 3D vectors only with z = 0)");
+        }
+        values[2 * i] = values[3 * i];
+        values[2 * i + 1] = values[3 * i + 1];
+    }
+    values.resize(2 * n);
+}
+
+/// Reads row `frame` of a [frames, n, components] dataset into `out` as n rows of x, y
+/// (converted by HDF5 from the stored type; keepPlanar for 3 components): one frame of a
+/// trajectory's positions or velocities.
 inline void readFrameRows(const Hdf5Context& context, hid_t dataset, const std::string& name, std::int64_t frame,
                           std::size_t n, std::size_t components, std::vector<double>& out) {
     out.resize(n * components);
-    if (n == 0) return;
+    if (n == 0) {
+        out.clear();
+        return;
+    }
     const hsize_t start[3] = {static_cast<hsize_t>(frame), 0, 0};
     const hsize_t count[3] = {1, static_cast<hsize_t>(n), static_cast<hsize_t>(components)};
     const Dataspace file_space(context.check(H5Dget_space(dataset), "get the dataspace of", name));
@@ -418,6 +440,7 @@ inline void readFrameRows(const Hdf5Context& context, hid_t dataset, const std::
     const Dataspace memory_space(context.check(H5Screate_simple(3, count, nullptr), "create a dataspace"));
     context.checkStatus(H5Dread(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT, out.data()),
                         "read", name + " frame " + std::to_string(frame));
+    keepPlanar(context, name, components, out);
 }
 
 /// Reads a one-element attribute converted to `memory_type`.

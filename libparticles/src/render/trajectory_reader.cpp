@@ -8,9 +8,10 @@
 //
 // Accepted layout (H5MD 1.1, what `particles run` writes, and what LAMMPS / h5py scripts write):
 //   /particles/<group>/position/{value [F, N, 2], step [F] or scalar interval, time likewise}
+//                              ([F, N, 3] with z = 0 too: the 3d layout; a non-zero z is refused)
 //   /particles/<group>/velocity/value [F, N, 2]      optional: without it every disk is at rest
 //   /particles/<group>/radius  [N], or a group whose value is [F, N] (its first frame is used)
-//   /particles/<group>/box     edges [2] as a dataset or an attribute
+//   /particles/<group>/box     edges [2] as a dataset or an attribute, or a series edges/value
 //   /parameters/scene          optional: the resolved scene of `particles run`
 // <group> is "all" when present, else the first group under /particles in name order. In our own
 // files only the first /particles/all@frames rows are frames. A file that `particles run` is still
@@ -73,8 +74,10 @@ public:
             m_context.invalid("'" + group + "/position' is not a time series (a group with value, step, time)");
         m_position = openDataset(m_context, f, group + "/position/value");
         const auto dims = detail::dimensions(m_context, m_position.get(), group + "/position/value");
-        if (dims.size() != 3 || dims[2] != 2)
+        // [F, N, 3] with z = 0 (our 3d layout, 3D writers of planar systems) reads as [F, N, 2].
+        if (dims.size() != 3 || (dims[2] != 2 && dims[2] != 3))
             m_context.invalid("'" + group + "/position/value' is not [frames, N, 2] (particles is 2D)");
+        m_components = static_cast<std::size_t>(dims[2]);
         m_frames = static_cast<std::int64_t>(dims[0]);
         // Our own files count their complete frames (rows past it: a frame being written, or cut
         // short by a kill); another writer's file has no count.
@@ -92,7 +95,7 @@ public:
         if (detail::objectKind(f, group + "/velocity/value") == H5I_DATASET) {
             Dataset velocity = openDataset(m_context, f, group + "/velocity/value");
             const auto vdims = detail::dimensions(m_context, velocity.get(), group + "/velocity/value");
-            if (vdims.size() == 3 && vdims[0] >= static_cast<hsize_t>(m_frames) && vdims[1] == dims[1] && vdims[2] == 2)
+            if (vdims.size() == 3 && vdims[0] >= static_cast<hsize_t>(m_frames) && vdims[1] == dims[1] && vdims[2] == dims[2])
                 m_velocity = std::move(velocity);
         }
 
@@ -113,6 +116,14 @@ public:
         if (detail::objectKind(f, box + "/edges") == H5I_DATASET) {
             const auto edges = readWhole<double>(m_context, f, box + "/edges", H5T_NATIVE_DOUBLE);
             if (edges.size() == 2) m_box = {edges[0], edges[1]};
+        } else if (detail::objectKind(f, box + "/edges/value") == H5I_DATASET) {
+            // A time series (the 3d layout: [F, 3, 3] matrices; or [F, D] vectors): its first frame.
+            const std::string name = box + "/edges/value";
+            const Dataset series = openDataset(m_context, f, name);
+            const auto edges = detail::readAll<double>(m_context, series.get(), H5T_NATIVE_DOUBLE, name);
+            const auto edge_dims = detail::dimensions(m_context, series.get(), name);
+            if (edge_dims.size() == 3 && edges.size() >= 5) m_box = {edges[0], edges[edge_dims[2] + 1]};
+            else if (edge_dims.size() == 2 && edges.size() >= 2) m_box = {edges[0], edges[1]};
         } else if (detail::attributeExists(f, box, "edges")) {
             detail::Object holder(m_context.check(H5Oopen(f, box.c_str(), H5P_DEFAULT), "open", box));
             detail::Attribute attribute(m_context.check(H5Aopen(holder.get(), "edges", H5P_DEFAULT), "open attribute", box + "@edges"));
@@ -178,7 +189,7 @@ private:
     }
 
     void readFrame(const Dataset& dataset, const char* name, std::int64_t frame, std::vector<double>& out) const {
-        detail::readFrameRows(m_context, dataset.get(), name, frame, m_count, 2, out);
+        detail::readFrameRows(m_context, dataset.get(), name, frame, m_count, m_components, out);
     }
 
     Hdf5Context m_context;
@@ -187,6 +198,7 @@ private:
     std::int64_t m_frames = 0;
     bool m_frames_counted = false; ///< the file has /particles/all@frames (ours)
     std::size_t m_count = 0;
+    std::size_t m_components = 2; ///< values per row as stored: 2, or 3 (z = 0)
     std::vector<std::int64_t> m_steps;
     std::vector<double> m_times;
     std::vector<double> m_radius;

@@ -33,7 +33,8 @@ public:
             m_context.invalid("no /particles/all group: not a trajectory of `particles run`");
 
         c.position = describe(std::string(kGroup) + "/position/value", true);
-        if (c.position.dims.size() != 3 || c.position.dims[2] != 2) {
+        // [frames, N, 3] is the 3d layout (z = 0, checked as each frame is read).
+        if (c.position.dims.size() != 3 || (c.position.dims[2] != 2 && c.position.dims[2] != 3)) {
             m_context.invalid("'" + c.position.path + "' is not [frames, N, 2]: " +
                               (c.position.dims.size() == 3 ? std::to_string(c.position.dims[2]) + "D positions; "
                                                            : std::string()) +
@@ -60,7 +61,8 @@ public:
         c.id = perParticle<std::int64_t>(c.id_dataset.path, H5T_NATIVE_INT64);
         c.radius = perParticle<double>(c.radius_dataset.path, H5T_NATIVE_DOUBLE);
         c.mass = perParticle<double>(c.mass_dataset.path, H5T_NATIVE_DOUBLE);
-        const std::string edges = std::string(kGroup) + "/box/edges";
+        // The world's size as the run stored it: box/edges is [2], or a series of matrices (3d layout).
+        const std::string edges = "/parameters/box";
         const auto box = readAll<double>(edges, H5T_NATIVE_DOUBLE);
         if (box.size() != 2 || !(box[0] > 0.0 && box[1] > 0.0))
             m_context.invalid("'" + edges + "' is not two positive edges [W, H]");
@@ -77,8 +79,10 @@ public:
         }
         detail::ErrorPrintingOff quiet;
         const std::size_t n = m_contents.particles;
-        detail::readFrameRows(m_context, m_position.get(), m_contents.position.path, frame, n, 2, position);
-        if (m_velocity.valid()) detail::readFrameRows(m_context, m_velocity.get(), m_contents.velocity.path, frame, n, 2, velocity);
+        const auto components = static_cast<std::size_t>(m_contents.position.dims[2]);
+        detail::readFrameRows(m_context, m_position.get(), m_contents.position.path, frame, n, components, position);
+        if (m_velocity.valid())
+            detail::readFrameRows(m_context, m_velocity.get(), m_contents.velocity.path, frame, n, components, velocity);
         else velocity.assign(2 * m_contents.particles, 0.0);
     }
 

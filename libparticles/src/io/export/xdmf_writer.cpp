@@ -1,8 +1,9 @@
 // The XDMF sidecar of a trajectory (writeXdmf, particles/export.hpp): ParaView and VisIt read the
 // HDF5 file in place through it, without a copy.
 //
-// One temporal collection; per frame a Uniform grid of N points (Topology Polyvertex, Geometry XY)
-// whose geometry and "velocity" are HyperSlabs [k, 0:N, 0:2] of the frames' datasets, and whose
+// One temporal collection; per frame a Uniform grid of N points (Topology Polyvertex, Geometry XY;
+// XYZ for the 3d layout) whose geometry and "velocity" are HyperSlabs [k, 0:N, 0:2] (0:3) of the
+// frames' datasets, and whose
 // "radius", "mass" and "id" are the per-particle datasets. Types and extents are the stored ones
 // (float32 or float64; the extent includes rows past the frame count, which no slab selects).
 
@@ -45,12 +46,13 @@ std::string hdfItem(const StoredDataset& d, const std::string& file, const std::
            "\" Precision=\"" + std::to_string(d.bytes) + "\" Format=\"HDF\">" + file + ":" + d.path + "</DataItem>\n";
 }
 
-/// The rows of frame `frame` of a [F, N, 2] dataset.
+/// The rows of frame `frame` of a [F, N, 2] (or [F, N, 3]: the 3d layout) dataset.
 std::string frameSlab(const StoredDataset& d, std::int64_t frame, const std::string& file, const std::string& indent) {
     const std::string n = std::to_string(d.dims[1]);
-    return indent + "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + n + " 2\" Type=\"HyperSlab\">\n" + indent +
-           "  <DataItem Dimensions=\"3 3\" Format=\"XML\">" + std::to_string(frame) + " 0 0  1 1 1  1 " + n +
-           " 2</DataItem>\n" + hdfItem(d, file, indent + "  ") + indent + "</DataItem>\n";
+    const std::string columns = std::to_string(d.dims[2]);
+    return indent + "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + n + " " + columns + "\" Type=\"HyperSlab\">\n" +
+           indent + "  <DataItem Dimensions=\"3 3\" Format=\"XML\">" + std::to_string(frame) + " 0 0  1 1 1  1 " + n +
+           " " + columns + "</DataItem>\n" + hdfItem(d, file, indent + "  ") + indent + "</DataItem>\n";
 }
 
 } // namespace
@@ -74,7 +76,7 @@ void writeXdmf(const TrajectoryFrames& trajectory, const std::string& xmf_path) 
             out << "   <Grid Name=\"step " << c.steps[size] << "\" GridType=\"Uniform\">\n"
                 << "    <Time Value=\"" << detail::exactText(c.times[size]) << "\"/>\n"
                 << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
-                << "    <Geometry GeometryType=\"XY\">\n"
+                << "    <Geometry GeometryType=\"" << (c.position.dims[2] == 3 ? "XYZ" : "XY") << "\">\n"
                 << frameSlab(c.position, k, file, "     ") << "    </Geometry>\n";
             if (!c.velocity.path.empty()) {
                 out << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"

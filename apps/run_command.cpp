@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "engine_setup.hpp"
+#include "starting_frame.hpp"
 #include "particles/export.hpp"
 #include "particles/h5md.hpp"
 #include "terminal.hpp"
@@ -24,7 +25,7 @@ SimulationOptions simulationOptions(const EngineArgs& args) {
     SimulationOptions options;
     options.force_dt = args.force;
     options.reorder_every = args.reorder_every;
-    options.frame_loader = [](const std::string& path) { return readStartingFrame(path); };
+    options.frame_loader = [](const std::string& path) { return loadStartingFrame(path); };
     return options;
 }
 

@@ -15,6 +15,7 @@
 
 #include "engine_setup.hpp"
 #include "particles/h5md.hpp"
+#include "starting_frame.hpp"
 #include "sweep/run_record.hpp"
 #include "terminal.hpp"
 
@@ -129,7 +130,7 @@ int runWorker(const WorkerArgs& args) {
         SimulationOptions options;
         options.force_dt = args.force;
         options.reorder_every = args.reorder_every;
-        options.frame_loader = [](const std::string& path) { return readStartingFrame(path); };
+        options.frame_loader = [](const std::string& path) { return loadStartingFrame(path); };
         std::vector<std::string> warnings;
         sim = Simulation::create(scene, *executor, options, &warnings);
         warn(warnings);

@@ -4,7 +4,8 @@
 interop_test.py BINARY WORKDIR CASE, run by ctest (tests/CMakeLists.txt), one CASE per test:
   run          the trajectories the others read: tests/interop/small.toml, float64, and float32
                with deflate and output.xdmf = true (WORKDIR/traj.h5, WORKDIR/traj32.h5 + .xmf)
-  gsd          python3-gsd reads the GSD export: frames, positions, velocities, diameters, masses, box
+  gsd          python3-gsd reads the GSD export: frames, positions, velocities, diameters, masses, box;
+               spawn = "file" reads it back (round trip)
   xdmf         ParaView's XDMF reader (pvpython) reads the sidecar: point count, coordinates of the
                first and last frames, radius (2d layout float64, float32 + deflate; 3d layout)
   lammps-data  LAMMPS (lmp) reads the data file, runs 0 steps, writes it back: count, box, positions,
@@ -97,6 +98,33 @@ def case_gsd():
             assert np.array_equal(s.particles.mass, ref["mass"].astype(np.float32))
             assert s.log["observables/kinetic_energy"][0] == ref["kinetic"][k]
     print(f"gsd: {len(ref['radius'])} particles x {ref['frames']} frames equal the H5MD's (float32)")
+
+    # Round trip: spawn = "file" from the GSD (scripts/import-gsd) gives its last frame back,
+    # shifted back by half the box: float32(x - W/2) + W/2, radius float32(2 r) / 2.
+    scene = os.path.join(WORK, "from_gsd.toml")
+    spawn_scene(scene, out)
+    spawned = os.path.join(WORK, "from_gsd.h5")
+    particles("run", scene, "-o", spawned, "-q")
+    first = stored(spawned)
+    last = ref["frames"] - 1
+    assert np.array_equal(first["position"][0], (ref["position"][last] - centre).astype(np.float32).astype(float) + centre)
+    assert np.array_equal(first["radius"], (2 * ref["radius"]).astype(np.float32).astype(float) / 2)
+    # small.toml runs in float32: the engine keeps 1/m as a float32, one more rounding of the mass.
+    assert np.allclose(first["mass"], ref["mass"].astype(np.float32), rtol=2 * 2.0**-23, atol=0)
+    # A 3D GSD frame is refused (exit 2, naming the file), and no trajectory is written.
+    tilted = os.path.join(WORK, "tilted.gsd")
+    frame = gsd_hoomd.Snapshot()
+    frame.configuration.dimensions, frame.configuration.box = 3, [40, 30, 10, 0, 0, 0]
+    frame.particles.N, frame.particles.types = 2, ["A"]
+    frame.particles.position = np.float32([[0, 0, 0], [1, 1, 2]])
+    with gsd_hoomd.open(tilted, "wb") as t:
+        t.append(frame)
+    spawn_scene(scene, tilted, frames=False)
+    never = os.path.join(WORK, "never_gsd.h5")
+    r = particles("run", scene, "-o", never, expect=2)
+    assert "particle 1 has z = 2.0" in r.stderr and tilted in r.stderr, r.stderr
+    assert not os.path.exists(never)
+    print("gsd: spawn = \"file\" from the GSD gives its last frame back; a 3D frame is refused")
 
 
 def pvpython():

@@ -52,12 +52,18 @@ def check(path):
         if not expect("particles/all" in f, "no /particles/all"):
             return problems
         group = f["particles/all"]
+        dimension = 2  # or 3: output.h5md_layout = "3d" (z = 0, box/edges a series of 3 x 3 matrices)
         if expect("box" in group, "no /particles/all/box"):
             box = group["box"]
-            expect(int(box.attrs.get("dimension", 0)) == 2, "box@dimension is not 2")
-            expect([text(b) for b in box.attrs.get("boundary", [])] == ["none", "none"],
-                   "box@boundary is not ['none', 'none']")
-            expect("edges" in box and box["edges"].shape == (2,), "box/edges is not [2]")
+            dimension = int(box.attrs.get("dimension", 0))
+            expect(dimension in (2, 3), "box@dimension is not 2 (or 3: the 3d layout)")
+            expect([text(b) for b in box.attrs.get("boundary", [])] == ["none"] * dimension,
+                   f"box@boundary is not {['none'] * dimension}")
+            if dimension == 3:
+                expect("edges/value" in box and box["edges/value"].shape[1:] == (3, 3),
+                       "box/edges/value is not [frames, 3, 3]")
+            else:
+                expect("edges" in box and box["edges"].shape == (2,), "box/edges is not [2]")
         n = group["id"].shape[0] if expect("id" in group, "no /particles/all/id") else None
         if n is not None:
             expect(np.array_equal(group["id"][()], np.arange(n)), "id is not 0..N-1")
@@ -74,7 +80,9 @@ def check(path):
             if "value" not in element or "step" not in element or "time" not in element:
                 continue
             value = element["value"]
-            expect(value.ndim == 3 and value.shape[1:] == (n, 2), f"{name}/value is not [frames, N, 2]")
+            expect(value.ndim == 3 and value.shape[1:] == (n, dimension), f"{name}/value is not [frames, N, {dimension}]")
+            if dimension == 3 and value.ndim == 3:
+                expect(not value[:, :, 2].any(), f"{name}/value has a z other than 0")
             expect(value.maxshape[0] is None, f"{name}/value is not extendable")
             expect(value.chunks is not None and value.chunks[0] == 1, f"{name}/value is not chunked by frame")
             # output.precision: float64 or float32; output.compression: none, or shuffle then deflate

@@ -351,6 +351,10 @@ def case_layout_3d():
     again = stored_3d(resumed)
     for key in ("position", "velocity", "time", "edges", "edge_steps"):
         assert np.array_equal(again[key], deep[key]), key
+    check = os.path.join(os.path.dirname(SCENE), "..", "..", "scripts", "check_h5md.py")
+    for path in (TRAJ3D, resumed):
+        r = subprocess.run(["/usr/bin/python3", check, path], capture_output=True, text=True)
+        assert r.returncode == 0 and r.stdout == "", f"check_h5md.py {path}: {r.stdout}{r.stderr}"
 
     # spawn = "file" from a 3d file: the disks of its last frame.
     scene = os.path.join(WORK, "spawn3d.toml")

@@ -140,20 +140,21 @@ import numpy as np
 import paraview.simple as pv
 from paraview import servermanager
 from paraview.vtk.util.numpy_support import vtk_to_numpy
-reader_name, path, out = sys.argv[1], sys.argv[2], sys.argv[3]
-# ParaView's XDMF 2 reader ("XDMF Reader") takes FileNames, its XDMF 3 readers FileName.
-reader = getattr(pv, reader_name)(**{"FileNames" if reader_name == "XDMFReader" else "FileName": [path]})
-times = list(reader.TimestepValues)
-result = {"times": np.array(times)}
-for label, t in (("first", times[0]), ("last", times[-1])):
-    reader.UpdatePipeline(t)
-    data = servermanager.Fetch(reader)
-    while data.IsA("vtkMultiBlockDataSet"):
-        data = data.GetBlock(0)
-    result[label + "_points"] = vtk_to_numpy(data.GetPoints().GetData())
-    result[label + "_radius"] = vtk_to_numpy(data.GetPointData().GetArray("radius"))
-    result[label + "_velocity"] = vtk_to_numpy(data.GetPointData().GetArray("velocity"))
-np.savez(out, **result)
+# Pairs XMF OUT.npz: one pvpython for every file (its start is most of the case's time).
+for path, out in zip(sys.argv[1::2], sys.argv[2::2]):
+    reader = pv.XDMFReader(FileNames=[path])
+    times = list(reader.TimestepValues)
+    result = {"times": np.array(times)}
+    for label, t in (("first", times[0]), ("last", times[-1])):
+        reader.UpdatePipeline(t)
+        data = servermanager.Fetch(reader)
+        while data.IsA("vtkMultiBlockDataSet"):
+            data = data.GetBlock(0)
+        result[label + "_points"] = vtk_to_numpy(data.GetPoints().GetData())
+        result[label + "_radius"] = vtk_to_numpy(data.GetPointData().GetArray("radius"))
+        result[label + "_velocity"] = vtk_to_numpy(data.GetPointData().GetArray("velocity"))
+    np.savez(out, **result)
+    pv.Delete(reader)
 """
 
 
@@ -162,7 +163,9 @@ def case_xdmf():
     script = os.path.join(WORK, "read_xdmf.py")
     with open(script, "w") as f:
         f.write(XDMF_READ)
-    for traj in (TRAJ, TRAJ32, TRAJ3D):
+    trajectories = (TRAJ, TRAJ32, TRAJ3D)
+    pairs = []
+    for traj in trajectories:
         xmf = traj[:-3] + ".xmf"
         if traj != TRAJ32:
             particles("export", traj, "--to", "xdmf")
@@ -170,23 +173,23 @@ def case_xdmf():
             again = os.path.join(WORK, "again.xmf")
             particles("export", traj, "--to", "xdmf", "-o", again)
             assert open(again).read() == open(xmf).read()
+        pairs += [xmf, os.path.join(WORK, f"xdmf_{os.path.basename(traj)}.npz")]
+    # ParaView 5.11's XDMF 2 reader ("XDMF Reader"); its Xdmf3 readers crash (SIGSEGV) on any
+    # HyperSlab data item, ours or h5py's (docs/interop.md).
+    r = subprocess.run([exe, "--force-offscreen-rendering", script, *pairs], capture_output=True, text=True)
+    assert r.returncode == 0, f"pvpython XDMFReader: exit {r.returncode}\n{r.stdout}{r.stderr}"
+    for traj, xmf, out in zip(trajectories, pairs[0::2], pairs[1::2]):
         ref = stored(traj)
-        # ParaView 5.11's XDMF 2 reader ("XDMF Reader"); its Xdmf3 readers crash (SIGSEGV) on any
-        # HyperSlab data item, ours or h5py's (docs/interop.md).
-        for reader in ("XDMFReader",):
-            out = os.path.join(WORK, f"xdmf_{os.path.basename(traj)}_{reader}.npz")
-            r = subprocess.run([exe, "--force-offscreen-rendering", script, reader, xmf, out], capture_output=True, text=True)
-            assert r.returncode == 0, f"{reader} on {xmf}: exit {r.returncode}\n{r.stdout}{r.stderr}"
-            got = np.load(out)
-            assert np.allclose(got["times"], ref["time"], rtol=0, atol=0), (got["times"], ref["time"])
-            for label, k in (("first", 0), ("last", ref["frames"] - 1)):
-                points = got[label + "_points"]
-                assert points.shape == (len(ref["radius"]), 3), points.shape
-                assert not points[:, 2].any()
-                assert np.array_equal(points[:, :2].astype(float), ref["position"][k]), f"{reader} {label} positions"
-                assert np.array_equal(got[label + "_radius"].astype(float), ref["radius"])
-                assert np.array_equal(got[label + "_velocity"][:, :2].astype(float), ref["velocity"][k])
-            print(f"xdmf: {reader} reads {xmf}: {len(ref['radius'])} points, frames 0 and {ref['frames'] - 1} equal")
+        got = np.load(out)
+        assert np.array_equal(got["times"], ref["time"]), (got["times"], ref["time"])
+        for label, k in (("first", 0), ("last", ref["frames"] - 1)):
+            points = got[label + "_points"]
+            assert points.shape == (len(ref["radius"]), 3), points.shape
+            assert not points[:, 2].any()
+            assert np.array_equal(points[:, :2].astype(float), ref["position"][k]), f"{xmf} {label} positions"
+            assert np.array_equal(got[label + "_radius"].astype(float), ref["radius"])
+            assert np.array_equal(got[label + "_velocity"][:, :2].astype(float), ref["velocity"][k])
+        print(f"xdmf: XDMFReader reads {xmf}: {len(ref['radius'])} points, frames 0 and {ref['frames'] - 1} equal")
 
 
 def lmp():

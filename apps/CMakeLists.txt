@@ -7,6 +7,7 @@ add_executable(particles
   run_metrics.cpp
   progress_log.cpp
   info_command.cpp
+  export_command.cpp
   terminal.cpp
   render_command.cpp
   sweep_command.cpp

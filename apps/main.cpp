@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
 
     const std::vector<Subcommand> subcommands = {
         addRunCommand(app), addInfoCommand(app), addRenderCommand(app), addSweepCommand(app), addScaleCommand(app),
-        addAccuracyCommand(app),
+        addAccuracyCommand(app), addExportCommand(app),
     };
 
     // Hidden: the build writes the installed bash completion with it (apps/bash_completion.hpp).

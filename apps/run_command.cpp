@@ -10,6 +10,8 @@
 #include "build_info.hpp"
 #include "commands.hpp"
 #include "engine_setup.hpp"
+#include "starting_frame.hpp"
+#include "particles/trajectory_export.hpp"
 #include "particles/h5md.hpp"
 #include "progress_log.hpp"
 #include "run_metrics.hpp"
@@ -27,7 +29,7 @@ SimulationOptions simulationOptions(const EngineArgs& args) {
     SimulationOptions options;
     options.force_dt = args.force;
     options.reorder_every = args.reorder_every;
-    options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
+    options.frame_loader = [](const std::string& path, FrameFileFormat format) { return loadStartingFrame(path, format); };
     return options;
 }
 
@@ -247,11 +249,16 @@ int runCommand(const RunArgs& args) {
     if (writer && sim->step() != last_frame_step) writeFrame();
     const std::int64_t frames = writer ? writer->frameCount() : 0;
     if (writer) writer->close();
+    if (writer && scene.output.xdmf) {
+        // output.xdmf: the sidecar names the frames stored, so it is written once they all are.
+        writeXdmf(*TrajectoryFrames::open(trajectory), xdmfSidecarPath(trajectory));
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     sim->snapshot(snapshot);
     metrics.state_hash = stateHash(snapshot);
     if (!args.quiet)
         printSummary(*sim, *executor, sim->step() - first_step, wall, output_s, trajectory, frames, metrics.state_hash);
+    if (!args.quiet && writer && scene.output.xdmf) fmt::print("xdmf: {}\n", xdmfSidecarPath(trajectory));
     if (!args.metrics.empty()) {
         sweep::RunRecord record;
         sweep::finalMetrics(*sim, first, peak_overlap, wall, sim->step() - first_step, record);

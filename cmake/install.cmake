@@ -53,6 +53,7 @@ if(TARGET particles)
   install(TARGETS particles RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot-scaling ${PROJECT_SOURCE_DIR}/scripts/plot-accuracy
     ${PROJECT_SOURCE_DIR}/scripts/plot-sweep ${PROJECT_SOURCE_DIR}/scripts/check_h5md.py
+    ${PROJECT_SOURCE_DIR}/scripts/export-gsd ${PROJECT_SOURCE_DIR}/scripts/import-gsd
     DESTINATION ${CMAKE_INSTALL_DATADIR}/particles/scripts)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/apps/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/particles/scenes
     FILES_MATCHING PATTERN "*.toml")

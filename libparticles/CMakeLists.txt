@@ -82,6 +82,11 @@ add_library(particles_h5md
   src/io/h5md_writer.cpp
   src/io/h5md_reader.cpp
   src/io/hdf5_version.cpp
+  src/io/lammps_data_reader.cpp
+  src/io/export/trajectory_frames.cpp
+  src/io/export/xdmf_writer.cpp
+  src/io/export/lammps_data.cpp
+  src/io/export/lammps_dump.cpp
 )
 add_library(particles::h5md ALIAS particles_h5md)
 target_include_directories(particles_h5md PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src ${HDF5_INCLUDE_DIRS})

@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
                 const int threads = std::stoi(t);
                 auto executor = makeExecutor(backend, threads);
                 SimulationOptions options;
-                options.frame_loader = [](const std::string& p) { return readLastFrame(p); };
+                options.frame_loader = [](const std::string& p, FrameFileFormat f) { return readStartingFrame(p, f); };
                 if (!from.empty()) options.resume_from = &settled.checkpoint;
                 auto sim = Simulation::create(scene, *executor, options);
                 if (!from.empty()) sim->restore(settled.checkpoint);

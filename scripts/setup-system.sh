@@ -13,6 +13,8 @@ packages=(
   help2man doxygen   # the man page (built with the binary) and the library reference (a ctest test)
   python3-jsonschema # the test that validates run --metrics against docs/run-metrics.schema.json
   slurm-wlm munge   # the Slurm sweep test (scripts/slurm/test-local-slurm.sh) starts its own daemons
+  python3-gsd       # `particles export --to gsd` writes through it (scripts/export-gsd); the interop tests read GSD with it
+  lammps python3-paraview python3-mdanalysis   # the interop tests: LAMMPS, ParaView's XDMF reader, MDAnalysis open our files
 )
 
 missing=()

@@ -17,6 +17,7 @@
 #include "engine_setup.hpp"
 #include "particles/h5md.hpp"
 #include "sweep/final_metrics.hpp"
+#include "starting_frame.hpp"
 #include "sweep/run_record.hpp"
 #include "terminal.hpp"
 
@@ -76,7 +77,7 @@ int runWorker(const WorkerArgs& args) {
         SimulationOptions options;
         options.force_dt = args.force;
         options.reorder_every = args.reorder_every;
-        options.frame_loader = [](const std::string& path) { return readLastFrame(path); };
+        options.frame_loader = [](const std::string& path, FrameFileFormat format) { return loadStartingFrame(path, format); };
         std::vector<std::string> warnings;
         sim = Simulation::create(scene, *executor, options, &warnings);
         warn(warnings);

@@ -864,6 +864,35 @@ TEST_F(Cli, OpenSideRunCountsOutflowAndResumesBitForBit) {
     const Result i = run("info " + quote(again));
     ASSERT_EQ(i.status, 0) << i.all();
     EXPECT_CONTAINS(i.all(), std::to_string(present) + " particles");
+    // The exports (docs/interop.md) list the disks present; the XDMF sidecar flags them.
+    const Result data = run("export A.h5 --to lammps-data -o a.data");
+    ASSERT_EQ(data.status, 0) << data.all();
+    EXPECT_CONTAINS(readText(path("a.data")), "\n" + std::to_string(present) + " atoms\n");
+    const Result dump = run("export A.h5 --to lammps-dump -o a.dump");
+    ASSERT_EQ(dump.status, 0) << dump.all();
+    const std::string dumped = readText(path("a.dump"));
+    EXPECT_CONTAINS(dumped.substr(dumped.rfind("ITEM: NUMBER OF ATOMS")), "ITEM: NUMBER OF ATOMS\n" + std::to_string(present) + "\n");
+    EXPECT_EQ(dumped.find("nan"), std::string::npos);
+    const Result xmf = run("export A.h5 --to xdmf -o a.xmf");
+    ASSERT_EQ(xmf.status, 0) << xmf.all();
+    EXPECT_CONTAINS(readText(path("a.xmf")), "<Attribute Name=\"present\"");
+    if (shell("/usr/bin/python3 -c 'import gsd.hoomd' && echo gsd-ok").find("gsd-ok") != std::string::npos) {
+        const Result gsd = run("export A.h5 --to gsd -o a.gsd");
+        ASSERT_EQ(gsd.status, 0) << gsd.all();
+        const std::string last = shell("/usr/bin/python3 -c \"import gsd.hoomd; t = gsd.hoomd.open('" + path("a.gsd") +
+                                       "', 'rb'); f = t[len(t) - 1]; print('N', f.particles.N, len(f.log['particles/id']))\"");
+        EXPECT_CONTAINS(last, "N " + std::to_string(present) + " " + std::to_string(present));
+    }
+    // A file spawn reads the data file back: by its extension, or by `format` when it has none.
+    fs::copy_file(path("a.data"), path("init.txt"));
+    const std::string by_format = "[world]\nsize = [60.0, 40.0]\n\n[time]\ndt = 1e-3\n\n"
+                                  "[[particles]]\nspawn = \"file\"\nfile = \"init.txt\"\n";
+    const Result lammps = run("info " + quote(scene("by_format.toml", by_format + "format = \"lammps-data\"\n")));
+    ASSERT_EQ(lammps.status, 0) << lammps.all();
+    EXPECT_CONTAINS(lammps.all(), std::to_string(present) + " particles");
+    const Result as_h5md = run("info " + quote(scene("no_format.toml", by_format)));
+    EXPECT_EQ(as_h5md.status, 2) << as_h5md.all();
+    EXPECT_CONTAINS(as_h5md.err, "init.txt");
 }
 
 // --- info ---------------------------------------------------------------------------------------

@@ -651,7 +651,7 @@ LoadedFrame threeDisks() {
 TEST(Spawn, FileGroupTakesEverythingFromTheFrame) {
     std::string asked;
     SimulationOptions options;
-    options.frame_loader = [&asked](const std::string& path) {
+    options.frame_loader = [&asked](const std::string& path, FrameFileFormat) {
         asked = path;
         return threeDisks();
     };
@@ -667,13 +667,35 @@ TEST(Spawn, FileGroupTakesEverythingFromTheFrame) {
     for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(s.m(i), f.mass[i], 1e-12 * f.mass[i]);
 }
 
+// Issue 15: `format` says what the file is when its extension does not (default "auto").
+TEST(Spawn, FileGroupPassesItsFormatToTheLoader) {
+    std::vector<FrameFileFormat> asked;
+    SimulationOptions options;
+    options.frame_loader = [&asked](const std::string&, FrameFileFormat format) {
+        asked.push_back(format);
+        return threeDisks();
+    };
+    (void)spawn(world(100, 100) + kFileGroup, options);
+    (void)spawn(world(100, 100) + kFileGroup + "format = \"lammps-data\"\n", options);
+    (void)spawn(world(100, 100) + kFileGroup + "format = \"gsd\"\n", options);
+    EXPECT_EQ(asked, (std::vector<FrameFileFormat>{FrameFileFormat::Auto, FrameFileFormat::LammpsData,
+                                                   FrameFileFormat::Gsd}));
+    const Scene scene = parseScene(world(100, 100) + kFileGroup + "format = \"h5md\"\n", "test.toml");
+    EXPECT_NE(sceneToToml(scene).find("format = \"h5md\""), std::string::npos);
+    EXPECT_EQ(sceneToToml(parseScene(world(100, 100) + kFileGroup, "test.toml")).find("format ="), std::string::npos);
+    const std::string bad = spawnError(world(100, 100) + kFileGroup + "format = \"xyz\"\n");
+    EXPECT_NE(bad.find("particles[0].format: expected one of \"auto\", \"h5md\", \"lammps-data\", \"gsd\""),
+              std::string::npos)
+        << bad;
+}
+
 TEST(Spawn, FileGroupWithoutRadiiAndMassesUsesTheGroup) {
     Scene scene = parseScene(world(100, 100) + kFileGroup, "test.toml");
     scene.groups[0].radius_min = scene.groups[0].radius_max = 0.75;
     scene.groups[0].density = 2.0;
     scene.groups[0].velocity = {4.0, -1.0};
     SimulationOptions options;
-    options.frame_loader = [](const std::string&) {
+    options.frame_loader = [](const std::string&, FrameFileFormat) {
         LoadedFrame f;
         f.position = {10.0, 20.0, 30.0, 40.0};
         return f;
@@ -694,7 +716,7 @@ TEST(Spawn, FileGroupWithoutRadiiAndMassesUsesTheGroup) {
 
 TEST(Spawn, FileGroupInFloat32RoundsPositionsOnce) {
     SimulationOptions options;
-    options.frame_loader = [](const std::string&) {
+    options.frame_loader = [](const std::string&, FrameFileFormat) {
         LoadedFrame f;
         f.position = {10.1, 20.2};
         return f;
@@ -706,7 +728,7 @@ TEST(Spawn, FileGroupInFloat32RoundsPositionsOnce) {
 
 TEST(Spawn, FileGroupCountMustMatchTheFrame) {
     SimulationOptions options;
-    options.frame_loader = [](const std::string&) { return threeDisks(); };
+    options.frame_loader = [](const std::string&, FrameFileFormat) { return threeDisks(); };
     const std::string err = spawnError(world(100, 100) + kFileGroup + "count = 4\n", options);
     EXPECT_CONTAINS(err, "particles[0].count");
     EXPECT_CONTAINS(err, "holds 3");
@@ -715,7 +737,7 @@ TEST(Spawn, FileGroupCountMustMatchTheFrame) {
 
 TEST(Spawn, FileThatCannotBeReadIsAConfigErrorNamingTheKey) {
     SimulationOptions options;
-    options.frame_loader = [](const std::string& path) -> LoadedFrame { throw IoError("cannot open '" + path + "'"); };
+    options.frame_loader = [](const std::string& path, FrameFileFormat) -> LoadedFrame { throw IoError("cannot open '" + path + "'"); };
     const std::string err = spawnError(world(100, 100) + kFileGroup, options);
     EXPECT_CONTAINS(err, "test.toml:");
     EXPECT_CONTAINS(err, "particles[0].file");
@@ -730,7 +752,7 @@ TEST(Spawn, FileWithoutALoaderIsAConfigError) {
 
 TEST(Spawn, FileDiskOutsideTheWorldOrWithBadMassIsRejected) {
     SimulationOptions options;
-    options.frame_loader = [](const std::string&) {
+    options.frame_loader = [](const std::string&, FrameFileFormat) {
         LoadedFrame f = threeDisks();
         f.position[2] = 130.0; // disk 1 at x = 130 in a 100-wide world
         return f;
@@ -740,7 +762,7 @@ TEST(Spawn, FileDiskOutsideTheWorldOrWithBadMassIsRejected) {
     EXPECT_CONTAINS(err, "disk 1");
     EXPECT_CONTAINS(err, "outside the world");
 
-    options.frame_loader = [](const std::string&) {
+    options.frame_loader = [](const std::string&, FrameFileFormat) {
         LoadedFrame f = threeDisks();
         f.mass[2] = 0.0;
         return f;
@@ -752,7 +774,7 @@ TEST(Spawn, FileDiskOutsideTheWorldOrWithBadMassIsRejected) {
 
 TEST(Spawn, FileGroupAfterALatticeGroupKeepsSceneOrder) {
     SimulationOptions options;
-    options.frame_loader = [](const std::string&) { return threeDisks(); };
+    options.frame_loader = [](const std::string&, FrameFileFormat) { return threeDisks(); };
     const State s = spawn(world(100, 100) + "[[particles]]\ncount = 2\nradius = 1.0\n" + kFileGroup, options);
     ASSERT_EQ(s.size(), 5u);
     EXPECT_EQ(s.x(2), 10.0);

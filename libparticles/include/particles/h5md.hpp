@@ -52,6 +52,7 @@ namespace particles {
 struct FrameStorage {
     bool deflate = false;  ///< HDF5's shuffle filter, then deflate (zlib) at kDeflateLevel
     bool float32 = false;  ///< float32 values (rounded to nearest) instead of float64
+    bool three_d = false;  ///< output.h5md_layout = "3d": [frames, N, 3] with z = 0 (docs/interop.md)
     static constexpr int kDeflateLevel = 1; ///< zlib's level: measured in docs/run.md
 };
 /// The storage the scene's [output] table asks for.
@@ -67,7 +68,7 @@ struct RunParameters {
     /// Used by H5mdWriter::create() (the file itself then says it: the datasets' type and filters).
     FrameStorage storage;
     /// The scene has open sides (world.open): the file gets /particles/all/present and
-    /// /observables/outflow, and checkpoints that hold fewer disks than the file (slot@count).
+    /// /observables/outflow, and checkpoints that hold fewer disks than the file (the slots' count attribute).
     bool presence = false;
     /// Written as string attributes of /h5md/creator beside name and version (the program's
     /// build info: `particles --version`'s fields); not read back.
@@ -107,5 +108,19 @@ PARTICLES_API ResumeData readResumeData(const std::string& path);
 /// The last frame of any H5MD file (ours or another writer's): positions from
 /// `/particles/<first group>/position`, velocity/radius/mass when present. Throws IoError.
 PARTICLES_API LoadedFrame readLastFrame(const std::string& path);
+
+/// A LAMMPS data file (atom_style sphere, 2D: z = 0) as a starting state: disks in LAMMPS id
+/// order, mass = density · 4/3 π r³ as LAMMPS computes it (docs/interop.md). Throws IoError
+/// "FILE:LINE: …".
+PARTICLES_API LoadedFrame readLammpsData(const std::string& path);
+
+/// What `spawn = "file"` reads: a LAMMPS data file or the last frame of an H5MD file, as `format`
+/// says, or for FrameFileFormat::Auto as startingFrameFormat() says. A GSD file is IoError here
+/// (the application reads it through scripts/import-gsd).
+PARTICLES_API LoadedFrame readStartingFrame(const std::string& path, FrameFileFormat format = FrameFileFormat::Auto);
+
+/// The format of a starting file by its extension: .data, .lmp, .lammps a LAMMPS data file, .gsd
+/// GSD, anything else H5MD.
+PARTICLES_API FrameFileFormat startingFrameFormat(const std::string& path);
 
 } // namespace particles

@@ -20,6 +20,10 @@ namespace particles {
 /// Mixed: positions in float64, everything else (displacements, forces, radii, masses) in
 /// float32, so positions keep their digits far from the origin (docs/numerics.md H9, H14).
 enum class Precision { Float32, Float64, Mixed };
+/// What a `spawn = "file"` group reads (`format`): "auto" goes by the extension (.data, .lmp,
+/// .lammps: a LAMMPS data file; .gsd: GSD; anything else: H5MD).
+enum class FrameFileFormat { Auto, H5md, LammpsData, Gsd };
+
 /// How a group's disks are placed: particles.spawn (docs/scenes.md).
 enum class SpawnKind { Lattice, Hex, Random, List, File };
 
@@ -44,7 +48,9 @@ struct ParticleGroup {
     std::vector<std::array<double, 2>> positions;  ///< list spawn
     std::vector<std::array<double, 2>> velocities; ///< list spawn; empty = all `velocity`
     std::vector<double> radii;                     ///< list spawn; empty = radius / spread
-    std::string file;                  ///< file spawn: H5MD path, resolved against the scene's folder
+    std::string file;                  ///< file spawn: its path, resolved against the scene's folder
+    /// file spawn: what the file is (`format`): by its extension by default (docs/scenes.md).
+    FrameFileFormat file_format = FrameFileFormat::Auto;
     SourceLocation where;              ///< the group's table, for errors found at spawn time
 };
 
@@ -169,6 +175,12 @@ struct OutputSettings {
     /// The stored type of each frame's position and velocity values: "float64", or "float32"
     /// (rounded to nearest). Checkpoints stay float64 whatever this says: --resume stays exact.
     enum class Storage { Float64, Float32 } precision = Storage::Float64; ///< output.precision
+    /// Also write TRAJ.xmf beside the trajectory when the run ends (docs/interop.md): ParaView
+    /// opens the HDF5 file through it.
+    bool xdmf = false;
+    /// "2d": [frames, N, 2] (H5MD as `particles` reads and writes it); "3d": [frames, N, 3] with
+    /// z = 0 and box/edges a time series, the layout MDAnalysis opens (docs/interop.md).
+    enum class Layout { TwoD, ThreeD } h5md_layout = Layout::TwoD; ///< output.h5md_layout
 };
 
 /// [render]: `particles render` (docs/render.md).
@@ -257,6 +269,8 @@ PARTICLES_API std::string stateConflict(Precision precision, StateForm state);
 
 /// The scene file's spelling of each value ("lattice", "float32", "displacement", …).
 PARTICLES_API const char* toString(SpawnKind kind);
+/// "auto", "h5md", "lammps-data", "gsd".
+PARTICLES_API const char* toString(FrameFileFormat format);
 PARTICLES_API const char* toString(Precision precision);            ///< "float32", "float64", "mixed"
 PARTICLES_API const char* toString(StateForm state);                ///< "displacement", "absolute"
 PARTICLES_API const char* toString(DashpotVelocity velocity);       ///< "lagged", "extrapolated"

@@ -109,7 +109,7 @@ struct LoadedFrame {
     std::vector<double> mass;      ///< N, or empty (then density · π r²)
 };
 /// Reads the last frame of an H5MD file (readLastFrame() of particles::h5md).
-using FrameLoader = std::function<LoadedFrame(const std::string& path)>;
+using FrameLoader = std::function<LoadedFrame(const std::string& path, FrameFileFormat format)>;
 
 /// Seconds spent per stage of the step (LAMMPS-style breakdown), keyed by the pipeline's stage
 /// names: "integrate" (the update, gravity folded in, and the NaN/escape check), "grid" (cell

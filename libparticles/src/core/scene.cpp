@@ -28,6 +28,15 @@ const char* toString(SpawnKind kind) {
     }
     return "?";
 }
+const char* toString(FrameFileFormat format) {
+    switch (format) {
+    case FrameFileFormat::Auto: return "auto";
+    case FrameFileFormat::H5md: return "h5md";
+    case FrameFileFormat::LammpsData: return "lammps-data";
+    case FrameFileFormat::Gsd: return "gsd";
+    }
+    return "?";
+}
 
 const char* toString(Precision precision) {
     switch (precision) {

@@ -197,7 +197,7 @@ void spawnFile(const ParticleGroup& g, const FrameLoader& loader, SpawnedParticl
     if (!loader) throw ConfigError(g.where.str() + ": spawn = \"file\" is not supported by this program");
     LoadedFrame frame;
     try {
-        frame = loader(g.file);
+        frame = loader(g.file, g.file_format);
     } catch (const std::exception& e) {
         throw ConfigError(g.where.str() + ".file: " + e.what());
     }

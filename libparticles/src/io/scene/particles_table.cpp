@@ -4,7 +4,9 @@
 #include "io/scene/scene_tables.hpp"
 #include "particles/errors.hpp"
 
+#include <algorithm>
 #include <filesystem>
+#include <iterator>
 #include <limits>
 
 namespace particles::detail::scene_io {
@@ -26,8 +28,10 @@ constexpr std::string_view kListKeys[] = {"spawn",     "count",      "positions"
                                           "seed",      "velocity_spread", "temperature"};
 // radius, density, velocity: the fallbacks for what a file lacks (another writer's H5MD file
 // need not store radii, masses or velocities).
-constexpr std::string_view kFileKeys[] = {"spawn",   "count",    "file", "radius",
+constexpr std::string_view kFileKeys[] = {"spawn",   "count",    "file", "format", "radius",
                                           "density", "velocity", "seed"};
+// In the order of FrameFileFormat.
+constexpr std::string_view kFormatNames[] = {"auto", "h5md", "lammps-data", "gsd"};
 
 constexpr std::string_view kSpawnNames[] = {"lattice", "hex", "random", "list", "file"};
 
@@ -199,6 +203,11 @@ ParticleGroup readGroup(const TableReader& in, const TableRef& t, const Scene& s
         if (p.is_relative()) p = std::filesystem::path(in.baseDir()) / p;
         g.file = std::filesystem::absolute(p).lexically_normal().string();
         if (const toml::node* n = t.get("count")) g.count = in.integer(*n, t.path("count"), 1);
+        if (const toml::node* n = t.get("format")) {
+            const std::string_view f = in.choice(*n, t.path("format"), kFormatNames);
+            g.file_format = static_cast<FrameFileFormat>(std::find(std::begin(kFormatNames), std::end(kFormatNames), f) -
+                                                         std::begin(kFormatNames));
+        }
         break;
     }
     }
@@ -232,6 +241,7 @@ void writeGroup(TomlWriter& out, const Scene& scene, std::size_t i) {
                                ? std::string()
                                : std::filesystem::absolute(p).lexically_normal().string());
         if (g.count > 0) out.integer("count", g.count); // 0 = every particle of the file
+        if (g.file_format != FrameFileFormat::Auto) out.string("format", toString(g.file_format));
     } else {
         // A list's count is its length (parseScene checks that they agree).
         out.integer("count", g.spawn == SpawnKind::List

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "particles/simulation.hpp"
+
 namespace CLI {
 class App;
 }
@@ -29,6 +31,8 @@ struct EngineArgs {
     std::vector<std::string> sets;    ///< --set KEY=VALUE
     bool force = false;               ///< accept an unstable dt
     int reorder_every = 16;
+    /// --grain: scenes of fewer disks run every phase on one thread (SimulationOptions::parallel_grain).
+    std::size_t grain = kParallelGrain;
 };
 
 struct RunArgs {

@@ -27,6 +27,9 @@ void addEngineOptions(CLI::App* cmd, EngineArgs& engine) {
     cmd->add_flag("--force", engine.force, "run even with a dt above the stable limit (with a warning)");
     cmd->add_option("--reorder-every", engine.reorder_every, "steps between sorting the arrays by grid cell (0 = never)")
         ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--grain", engine.grain,
+                    "scenes of fewer disks run on one thread, where more are slower (0 = always --threads)")
+        ->capture_default_str();
 }
 
 Subcommand addRunCommand(CLI::App& app) {

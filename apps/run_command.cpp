@@ -29,6 +29,7 @@ SimulationOptions simulationOptions(const EngineArgs& args) {
     SimulationOptions options;
     options.force_dt = args.force;
     options.reorder_every = args.reorder_every;
+    options.parallel_grain = args.grain;
     options.frame_loader = [](const std::string& path, FrameFileFormat format) { return loadStartingFrame(path, format); };
     return options;
 }
@@ -66,8 +67,9 @@ void printSummary(const Simulation& sim, const Executor& executor, std::int64_t 
                   const std::string& trajectory, std::int64_t frames, std::uint64_t state_hash) {
     const auto& t = sim.phaseTimes();
     const double particle_steps = static_cast<double>(sim.particleCount()) * static_cast<double>(steps);
-    fmt::print("particles run: {} particles, {} steps to step {} (t = {:.6g} s), dt = {:.4g} s, {} x {} threads\n",
-               sim.particleCount(), steps, sim.step(), sim.time(), sim.dt(), executor.name(), executor.concurrency());
+    fmt::print("particles run: {} particles, {} steps to step {} (t = {:.6g} s), dt = {:.4g} s, {} x {} threads{}\n",
+               sim.particleCount(), steps, sim.step(), sim.time(), sim.dt(), executor.name(), executor.concurrency(),
+               sim.concurrency() < executor.concurrency() ? " (run on 1: fewer disks than --grain)" : "");
     fmt::print("wall time {:.3f} s, {:.4g} particle-steps/s\n", wall, wall > 0 ? particle_steps / wall : 0.0);
     fmt::print("{:<10} {:>10} {:>7}\n", "phase", "seconds", "%");
     for (const auto& [name, seconds] : phaseRows(t, wall, output_s))

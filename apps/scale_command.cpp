@@ -196,6 +196,9 @@ int scaleCommand(const ScaleArgs& args) {
     settings.warmup = args.warmup;
     settings.repeats = args.repeat;
     settings.options = simulationOptions(args.engine);
+    // scale measures the threads' scaling: the grain, which runs small scenes on one thread in
+    // `run`, is off here (docs/scale.md).
+    settings.options.parallel_grain = 0;
 
     const MachineInfo machine = machineInfo();
     fmt::print("particles scale: {} scaling of {}, {} steps x {} repeats after {} warm-up steps\n", args.weak ? "weak" : "strong",

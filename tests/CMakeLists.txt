@@ -14,6 +14,7 @@ add_executable(core_tests
   core/determinism_test.cpp
   core/spawn_test.cpp
   core/open_sides_test.cpp
+  core/parallel_grain_test.cpp
   exec/executor_test.cpp
   grid/hash_grid_test.cpp
   physics/collision_test.cpp

@@ -77,6 +77,7 @@ int runWorker(const WorkerArgs& args) {
         SimulationOptions options;
         options.force_dt = args.force;
         options.reorder_every = args.reorder_every;
+        options.parallel_grain = kParallelGrain; // as `particles run` (docs/run.md, --grain)
         options.frame_loader = [](const std::string& path, FrameFileFormat format) { return loadStartingFrame(path, format); };
         std::vector<std::string> warnings;
         sim = Simulation::create(scene, *executor, options, &warnings);

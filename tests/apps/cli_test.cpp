@@ -828,6 +828,25 @@ damping = 2.0
     EXPECT_EQ(run("run " + quote(new_scene) + " --steps 20 -o sub/more.h5 -q").status, 0);
 }
 
+// Issue 12, small scenes: fewer disks than --grain (default 4096) run on one thread, where two
+// are slower, and compute the same bits; --grain 0 gives them the threads asked for.
+TEST_F(Cli, SmallScenesRunOnOneThreadBelowTheGrainWithTheSameState) {
+    const std::string file = scene("small.toml", smallScene());
+    const Result grained = run("run " + quote(file) + " --steps 300 --backend " + parallelBackend() + " --threads 2");
+    ASSERT_EQ(grained.status, 0) << grained.all();
+    const Result threaded =
+        run("run " + quote(file) + " --steps 300 --backend " + parallelBackend() + " --threads 2 --grain 0");
+    ASSERT_EQ(threaded.status, 0) << threaded.all();
+    if (parallelBackend() != "serial") {
+        EXPECT_CONTAINS(grained.out, "x 2 threads (run on 1: fewer disks than --grain)");
+    }
+    EXPECT_EQ(threaded.out.find("run on 1"), std::string::npos) << threaded.out;
+    std::smatch a, b;
+    ASSERT_TRUE(std::regex_search(grained.out, a, std::regex("state hash: ([0-9a-f]+)")));
+    ASSERT_TRUE(std::regex_search(threaded.out, b, std::regex("state hash: ([0-9a-f]+)")));
+    EXPECT_EQ(a[1].str(), b[1].str());
+}
+
 /// smallScene() with an open floor: the bottom rows fall out of the world while the blocks collide.
 std::string openFloorScene() {
     std::string text = smallScene();

@@ -192,6 +192,10 @@ struct PARTICLES_API ExecutionProfile {
     std::vector<double> stripeSeconds() const;
 };
 
+/// The grain `particles` runs with (--grain): measured on the 2-core VM, one thread is as fast
+/// as two at about 4,000 disks and faster below (docs/performance.md, "Small scenes").
+inline constexpr std::size_t kParallelGrain = 4096;
+
 /// How Simulation::create() builds and runs the engine (not physics: results are the same).
 struct SimulationOptions {
     bool force_dt = false;           ///< accept a dt above the stable limit (with a warning)
@@ -199,6 +203,11 @@ struct SimulationOptions {
     /// branch per phase).
     bool profile = false;
     int reorder_every = 16;          ///< steps between reordering the arrays by cell
+    /// A scene of fewer disks than this runs every phase on the calling thread, whatever the
+    /// executor: below a few thousand disks the threads' hand-offs cost more than they give
+    /// (docs/performance.md, "Small scenes"). Results are the same either way, bit for bit.
+    /// 0: always the executor (the library's default; `particles` uses kParallelGrain).
+    std::size_t parallel_grain = 0;
     FrameLoader frame_loader;        ///< needed only by scenes with spawn = "file"
     /// Build from this state instead of spawning (resume): particles, masses and dt come from it;
     /// call restore() with the same checkpoint afterwards.
@@ -263,7 +272,8 @@ public:
     virtual void resetPhaseTimes() = 0;
     /// The execution profile since the last resetPhaseTimes(); empty unless options.profile.
     virtual const ExecutionProfile& executionProfile() const = 0;
-    /// The executor's worker count, as the engine uses it (Executor::concurrency()).
+    /// The threads the phases run on: the executor's worker count (Executor::concurrency()), or 1
+    /// when the scene is below SimulationOptions::parallel_grain.
     virtual int concurrency() const = 0;
 
     /// Grid layout, for `info` and the scaling tool (0 when the scene has no contacts).

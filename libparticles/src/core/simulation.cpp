@@ -63,13 +63,17 @@ class Engine final : public Simulation {
 
 public:
     Engine(const Scene& scene, Executor& executor, const SimulationOptions& options, std::vector<std::string>* warnings)
-        : m_scene(scene), m_executor(executor), m_options(options), m_gravity(scene.gravity) {
-        if (options.profile) m_profiler = std::make_unique<TaskProfiler>(executor);
-        m_phase_executor = m_profiler ? static_cast<Executor*>(m_profiler.get()) : &m_executor;
+        : m_scene(scene), m_options(options), m_gravity(scene.gravity) {
         checkMemory(scene);
         SpawnedParticles spawned = options.resume_from ? spawnFromCheckpoint(*options.resume_from)
                                                        : spawnParticles(scene, options.frame_loader);
         const std::size_t n = spawned.size();
+        // Below the grain every phase runs on the calling thread (SimulationOptions::parallel_grain):
+        // the same results, without the hand-offs that cost more than they give on a small scene.
+        if (n < options.parallel_grain && executor.concurrency() > 1) m_inline = makeExecutor("serial", 1);
+        m_executor = m_inline ? m_inline.get() : &executor;
+        if (options.profile) m_profiler = std::make_unique<TaskProfiler>(*m_executor);
+        m_phase_executor = m_profiler ? static_cast<Executor*>(m_profiler.get()) : m_executor;
         double mass_min = std::numeric_limits<double>::infinity(), radius_max = 0.0;
         double radius_min = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i < n; ++i) {
@@ -191,7 +195,7 @@ public:
         static const ExecutionProfile empty;
         return m_profiler ? m_profiler->profile() : empty;
     }
-    int concurrency() const override { return m_executor.concurrency(); }
+    int concurrency() const override { return m_executor->concurrency(); }
 
     std::vector<std::string> pipeline() const override {
         auto line = [](std::string name, const std::string& text) {
@@ -243,7 +247,7 @@ public:
         else
             out.present.clear();
         withForm([&](const auto& form) {
-            forEachSlot(m_executor, n, [&](std::size_t id) {
+            forEachSlot(*m_executor, n, [&](std::size_t id) {
                 const std::size_t i = m_store.index_of_id[id];
                 if (m_open) out.present[id] = i != kAbsent;
                 if (i == kAbsent) {
@@ -265,7 +269,7 @@ public:
     Observables observables() const override {
         const std::size_t n = m_store.size();
         EnergySums sums = withForm([&](const auto& form) {
-            return sumOverTasks(m_executor, std::max(1, chunkCount(n)), [&](int chunk) {
+            return sumOverTasks(*m_executor, std::max(1, chunkCount(n)), [&](int chunk) {
                 EnergySums e;
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
                 for (std::size_t i = begin; i < end; ++i) {
@@ -278,7 +282,7 @@ public:
                 return e;
             });
         });
-        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, m_executor};
+        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, *m_executor};
         for (const auto& e : m_effects) sums.add(e->energy(ctx));
         Observables o;
         o.kinetic_energy = sums.kinetic;
@@ -387,7 +391,7 @@ public:
             m_step0 = c.step;
         }
         // The grid is derived state: rebuilt from the restored order, exactly as it was.
-        if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, m_executor);
+        if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, *m_executor);
     }
 
 private:
@@ -606,7 +610,7 @@ private:
             }
         }
         if (!m_monitor.observe(deepest.delta, m_step) || who == nullptr) return;
-        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, m_executor};
+        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, *m_executor};
         m_monitor.warn(who->whoOverlaps(ctx, deepest), deepest.delta, m_step, time());
     }
 
@@ -682,7 +686,8 @@ private:
     Executor& phaseExecutor() { return *m_phase_executor; }
 
     Scene m_scene;
-    Executor& m_executor;
+    std::unique_ptr<Executor> m_inline; // the calling thread, below options.parallel_grain
+    Executor* m_executor = nullptr;     // the executor given, or m_inline
     std::unique_ptr<TaskProfiler> m_profiler;
     Executor* m_phase_executor = nullptr;
     SimulationOptions m_options;

@@ -106,14 +106,7 @@ public:
 
         // A resumed run may hold fewer disks than it started with (world.open): ids stay 0…total−1.
         m_total = options.resume_from ? checkpointTotal(*options.resume_from) : n;
-        m_outflow = static_cast<std::int64_t>(m_total - n);
-        m_store.resize(n);
-        m_store.index_of_id.assign(m_total, kAbsent);
-        if (!m_has_accel) {
-            m_store.ax.clear();
-            m_store.ay.clear();
-        }
-        withForm([&](auto& form) { form.resize(n); });
+        resizeStore(n);
         for (std::size_t i = 0; i < n; ++i) {
             m_store.x[i] = static_cast<Pos>(spawned.x[i]);
             m_store.y[i] = static_cast<Pos>(spawned.y[i]);
@@ -122,7 +115,7 @@ public:
             m_store.id[i] = static_cast<std::uint32_t>(i);
             m_store.index_of_id[i] = static_cast<std::uint32_t>(i);
         }
-        m_open = scene.hasOpenSides();
+        for (unsigned s = 0; s < 4; ++s) m_open_sides |= scene.open_sides[s] ? 1u << s : 0u;
         if (m_has_grid) {
             // Largest contact distance is 2·r_max. Cells near one per disk keep the grid small.
             m_grid.configure(scene.world_size[0], scene.world_size[1], 2.0 * radius_max, std::max<std::size_t>(4 * n, 1024));
@@ -242,14 +235,15 @@ public:
         out.time = time();
         out.position.resize(2 * n);
         out.velocity.resize(2 * n);
-        if (m_open)
+        const bool open = m_open_sides != 0;
+        if (open)
             out.present.resize(n);
         else
             out.present.clear();
         withForm([&](const auto& form) {
             forEachSlot(*m_executor, n, [&](std::size_t id) {
                 const std::size_t i = m_store.index_of_id[id];
-                if (m_open) out.present[id] = i != kAbsent;
+                if (open) out.present[id] = i != kAbsent;
                 if (i == kAbsent) {
                     for (std::size_t c = 2 * id; c < 2 * id + 2; ++c)
                         out.position[c] = out.velocity[c] = std::numeric_limits<double>::quiet_NaN();
@@ -355,13 +349,7 @@ public:
                 throw ConfigError("checkpoint ids are not distinct ids of 0.." + std::to_string(m_total - 1));
             seen[id] = true;
         }
-        if (n != m_store.size()) {
-            m_store.resize(n);
-            if (!m_has_accel) m_store.ax.clear(), m_store.ay.clear();
-            withForm([&](auto& form) { form.resize(n); });
-        }
-        m_store.index_of_id.assign(m_total, kAbsent);
-        m_outflow = static_cast<std::int64_t>(m_total - n);
+        resizeStore(n);
         withForm([&](auto& form) {
             for (std::size_t i = 0; i < n; ++i) {
                 m_store.id[i] = static_cast<std::uint32_t>(c.id[i]);
@@ -395,6 +383,19 @@ public:
     }
 
 private:
+    /// The store and the form's arrays for n present disks of m_total (all ids absent until the
+    /// caller fills index_of_id), and the outflow that makes up the difference.
+    void resizeStore(std::size_t n) {
+        m_store.resize(n);
+        m_store.index_of_id.assign(m_total, kAbsent);
+        if (!m_has_accel) {
+            m_store.ax.clear();
+            m_store.ay.clear();
+        }
+        withForm([&](auto& form) { form.resize(n); });
+        m_outflow = static_cast<std::int64_t>(m_total - n);
+    }
+
     template <class F>
     decltype(auto) withForm(F&& f) {
         return std::visit(std::forward<F>(f), m_form);
@@ -493,13 +494,11 @@ private:
     /// (world.open; marked for removal, true) or is an error (thrown, the first in slot order).
     bool checkLeavers(int chunk) {
         const std::size_t begin = chunk * kChunkSize, end = std::min(m_store.size(), begin + kChunkSize);
-        unsigned open = 0;
-        for (unsigned s = 0; s < 4; ++s) open |= m_scene.open_sides[s] ? 1u << s : 0u;
         bool any = false;
         for (std::size_t i = begin; i < end; ++i) {
             const unsigned passed = sidesPassed(i);
             if (passed == 0) continue;
-            if ((passed & ~open) != 0)
+            if ((passed & ~m_open_sides) != 0)
                 throwEscape(m_scene, m_time_step, m_dt, m_store.id[i], m_store.x[i], m_store.y[i], m_step + 1, time() + m_dt);
             if (m_leaving.size() != m_store.size()) m_leaving.assign(m_store.size(), 0);
             m_leaving[i] = 1;
@@ -705,7 +704,7 @@ private:
     Store m_store;
     std::size_t m_total = 0;        // disks the run started with: ids 0…m_total−1
     std::int64_t m_outflow = 0;     // of those, removed through open sides (m_total − size())
-    bool m_open = false;            // the scene has open sides (world.open)
+    unsigned m_open_sides = 0;      // world.open as sidesPassed()'s bits: 1 left, 2 right, 4 bottom, 8 top
     std::vector<char> m_leaving;    // per slot, during a step that removes disks
     HashGrid m_grid;
     std::vector<Real> m_alt_real;

@@ -84,7 +84,16 @@ int infoCommand(const InfoArgs& args) {
     if (sim->relaxReport().ran) print(fmt::format("  {}\n", sim->relaxReport().summary()));
 
     const auto grid = sim->gridInfo();
-    if (grid.stripes > 0) {
+    if (grid.stripes > 0 && grid.neighbour_list) {
+        const double per_disk =
+            static_cast<double>(grid.list_entries) / static_cast<double>(std::max<std::size_t>(1, sim->particleCount()));
+        print(fmt::format("\n# grid\n  {} x {} cells of {:.6g}, sorted at each build of the neighbour list\n", grid.cells_x,
+                          grid.cells_y, grid.cell_size));
+        print(fmt::format("  neighbour list: skin {:.6g} m ({}), {} entries ({:.2f} per disk); rebuilt when a disk may have "
+                          "moved skin/2\n",
+                          grid.skin, scene.contacts.skin_auto ? "auto: 0.1 of the largest diameter" : "contacts.skin",
+                          grid.list_entries, per_disk));
+    } else if (grid.stripes > 0) {
         print(fmt::format("\n# grid\n  {} x {} cells of {:.6g}; {} stripes of {} columns along {} ({} per colour)\n", grid.cells_x,
                           grid.cells_y, grid.cell_size, grid.stripes, grid.stripe_width, grid.stripe_axis, (grid.stripes + 1) / 2));
     }

@@ -423,6 +423,9 @@ int renderCommand(const RenderArgs& args) {
     subject.radius = source->radius();
     subject.attractor = scene.attractor;
     subject.group = groups;
+    double radius_max = 0.0;
+    for (const double r : subject.radius) radius_max = std::isfinite(r) ? std::max(radius_max, r) : radius_max;
+    subject.cell_range = scene.contacts.enabled ? gridCellRange(scene, radius_max) : 0.0;
     // The scene's static geometry, from the scene file or, with --from, the scene the
     // trajectory stores (world size from its box): the walls, then the obstacles.
     subject.lines = wallLines(scene);

@@ -77,6 +77,9 @@ void printSummary(const Simulation& sim, const Executor& executor, std::int64_t 
     const Observables o = sim.observables();
     fmt::print("final: kinetic energy {:.6g} J, total energy {:.6g} J, max overlap {:.4g} m, {} contacts\n",
                o.kinetic_energy, o.total_energy, o.max_overlap, o.contact_count);
+    if (const auto grid = sim.gridInfo(); grid.neighbour_list)
+        fmt::print("neighbour list: skin {:.4g} m, {} builds over {} steps, {} entries\n", grid.skin, grid.rebuilds, steps,
+                   grid.list_entries);
     if (sim.scene().hasOpenSides())
         fmt::print("outflow: {} of {} disks left through the open sides; {} remain\n", o.outflow,
                    static_cast<std::int64_t>(sim.particleCount()) + o.outflow, sim.particleCount());

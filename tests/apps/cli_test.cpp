@@ -621,23 +621,16 @@ pid_t spawnBackground(const std::vector<std::string>& args, const std::string& o
 // straight run ends. Once failed about one run in four: the checkpoint was overwritten in place
 // (a kill in between mixed two steps), and a kill between two flushes could leave the file
 // unreadable ("HDF5: addr overflow … eoa").
+void killAfter(const Cli& cli, const std::vector<std::string>& args, std::chrono::milliseconds delay,
+               const std::string& tag, const std::string& created = "");
+
 TEST_F(Cli, ResumeAfterSigkillContinuesBitForBit) {
     const std::string file = scene("small.toml", smallScene(150));
     const std::string killed = path("K.h5");
-    const pid_t pid = spawnBackground({"run", file, "--steps", "100000000", "--every", "50", "-o", killed},
-                                      path("K.out"), path("K.err"));
-    ASSERT_GT(pid, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-    int status = 0;
-    pid_t done = ::waitpid(pid, &status, WNOHANG);
-    if (done == 0) {
-        ASSERT_EQ(::kill(pid, SIGKILL), 0);
-        done = ::waitpid(pid, &status, 0);
-        ASSERT_EQ(done, pid);
-        EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
-    } else {
-        FAIL() << "the background run ended by itself (status " << status << "):\n" << readText(path("K.err"));
-    }
+    // A second after the file appears: on a loaded machine the start alone may take longer.
+    killAfter(*this, {"run", file, "--steps", "100000000", "--every", "50", "-o", killed}, std::chrono::milliseconds(1000),
+              "K", killed);
+    if (HasFatalFailure()) return;
 
     // Readable up to its last frame, with a checkpoint at a frame step.
     const ResumeData at_kill = readResumeData(killed);
@@ -667,7 +660,7 @@ TEST_F(Cli, ResumeAfterSigkillContinuesBitForBit) {
 /// or after it created `created` when one is named (a loaded machine may take long to get
 /// there); fails the test if it ended by itself. Its stdout and stderr go to TAG.out and TAG.err.
 void killAfter(const Cli& cli, const std::vector<std::string>& args, std::chrono::milliseconds delay,
-               const std::string& tag, const std::string& created = "") {
+               const std::string& tag, const std::string& created) {
     const pid_t pid = spawnBackground(args, cli.path(tag + ".out"), cli.path(tag + ".err"));
     ASSERT_GT(pid, 0);
     auto running = [pid] { // without reaping it

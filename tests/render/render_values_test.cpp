@@ -97,7 +97,9 @@ stiffness = 1e4
     auto executor = makeExecutor("serial", 1);
     auto sim = Simulation::create(scene, *executor, SimulationOptions{});
     const auto engine = sim->gridInfo();
-    const GridGeometry g = GridGeometry::ofEngine(scene.world_size, sim->constants().radius);
+    const auto radius = sim->constants().radius;
+    const GridGeometry g =
+        GridGeometry::ofEngine(scene.world_size, radius, gridCellRange(scene, *std::max_element(radius.begin(), radius.end())));
     EXPECT_EQ(g.cells_x, engine.cells_x);
     EXPECT_EQ(g.cells_y, engine.cells_y);
     EXPECT_NEAR(std::min(g.cell_x, g.cell_y), engine.cell_size, 1e-12);

@@ -133,6 +133,7 @@ region = [0.0, 0.0, 400.0, 25.0]
 acceleration = [0.0, -9.81]
 
 [contacts]
+neighbour_list = false   # these tests read the striped path's two colours
 stiffness = 2e3
 damping = 2.0
 

@@ -41,6 +41,7 @@ seed = 3
 acceleration = [0.0, -9.81]
 
 [contacts]
+neighbour_list = false   # these tests read the striped path's two colours
 stiffness = 2e3
 damping = 2.0
 

@@ -214,6 +214,9 @@ struct RenderSubject {
     std::vector<std::array<double, 4>> lines; ///< x0, y0, x1, y1 (unit: m, world coordinates)
     /// ColorBy::Group: each disk's group index (id order, one per radius), 0 … groups − 1.
     std::vector<std::uint32_t> group;
+    /// The engine's smallest grid cell side, gridCellRange() (unit: m), for the grid overlay;
+    /// 0: 2·r_max, the grid of a scene whose contacts do not use the neighbour list.
+    double cell_range = 0.0;
 };
 
 /// The group index of every disk of `scene`, id order: ids are given group by group in scene
@@ -226,15 +229,16 @@ PARTICLES_API std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std
 /// x = W, bottom y = 0, top y = H, each the whole side), none when walls are not enabled.
 PARTICLES_API std::vector<std::array<double, 4>> wallLines(const Scene& scene);
 
-/// The engine's hash grid (HashGrid::configure): cells of side ≥ 2·r_max, at most
-/// max(4N, 1024) of them, whole cells filling the world.
+/// The engine's hash grid (HashGrid::configure): cells of side ≥ cell_range (gridCellRange(); 0
+/// means 2·r_max), at most max(4N, 1024) of them, whole cells filling the world.
 struct PARTICLES_API GridGeometry {
     int cells_x = 0;     ///< cells along x
     int cells_y = 0;     ///< cells along y
     double cell_x = 0.0; ///< cell width (unit: m)
     double cell_y = 0.0; ///< cell height (unit: m)
     /// The grid the engine builds for these disks in this world.
-    static GridGeometry ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius);
+    static GridGeometry ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius,
+                                 double cell_range = 0.0);
 };
 
 /// Time spent in the last render() call (unit: s).

@@ -89,7 +89,17 @@ struct ContactSettings {
     /// Warn when an overlap exceeds this fraction of the smallest radius (docs/numerics.md H5): the
     /// contact is then beyond its design speed and close to passing through.
     double overlap_warning = 0.1;
+    /// Pairs from a Verlet list with a skin, rebuilt when a disk may have moved skin/2 (the
+    /// default); false: the grid's pairs every step, in the two-colour loop (docs/design.md,
+    /// "Neighbour lists"). The impulse response always takes the grid's pairs.
+    bool neighbour_list = true;
+    bool skin_auto = true; ///< skin = kAutoSkinDiameters × the largest diameter
+    double skin = 0.0;     ///< (unit: m) the list's margin beyond contact, when skin_auto is false
 };
+
+/// The automatic skin as a fraction of the largest disk diameter (docs/performance.md,
+/// "Neighbour lists": the measured choice).
+inline constexpr double kAutoSkinDiameters = 0.1;
 
 /// The world's edges as spring-dashpot contacts with infinite mass.
 struct WallSettings {

@@ -86,6 +86,11 @@ struct Checkpoint {
     std::vector<double> prev_ax, prev_ay; ///< a_prev per slot (extrapolated dashpot only)
     /// The overlap monitor's record up to this step; restore() continues from it.
     OverlapHistory overlap;
+    /// The neighbour list's schedule: the bound on the disks' drift since its last build (unit:
+    /// m), and the step of the last reorder by cell. A restored run then rebuilds and reorders on
+    /// the steps the run that wrote it would have: the same slot order, the same bits of each sum.
+    double list_drift = 0.0;
+    std::int64_t list_last_reorder = -1; ///< -1: not recorded (a file of an earlier version)
 };
 
 /// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.
@@ -284,9 +289,19 @@ public:
         int stripes = 0;              ///< stripes of cell columns (or rows)
         int stripe_width = 0;         ///< cells per stripe across
         char stripe_axis = 'x';       ///< 'x': stripes of columns; 'y': of rows
+        bool neighbour_list = false;  ///< the contacts' pairs come from a Verlet list with a skin
+        double skin = 0.0;            ///< the list's margin beyond contact (unit: m)
+        std::int64_t rebuilds = 0;    ///< list builds since the engine was made (the first included)
+        std::size_t list_entries = 0; ///< entries of the current list (twice its candidate pairs)
     };
     virtual GridInfo gridInfo() const = 0; ///< the grid of the contact search
 };
+
+/// The smallest cell side of the contact grid the engine builds for disks of largest radius
+/// radius_max (unit: m): 2·radius_max, plus the neighbour list's skin (and a hair, against the
+/// rounding of x / cell) when the scene's contacts use the list. The renderer's grid overlay
+/// draws the same cells.
+PARTICLES_API double gridCellRange(const Scene& scene, double radius_max);
 
 /// Estimates engine memory for a scene before building it (for `info` and a refusal to start a
 /// run that cannot fit).

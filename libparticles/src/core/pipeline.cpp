@@ -14,7 +14,7 @@ std::size_t bytesPerParticle(const Scene& scene) {
     const std::size_t pos = scene.time.precision == Precision::Float32 ? 4 : 8;
     std::size_t b = 2 * pos + 4 * real + 2 * 4; // x, y, dx, dy, radius, inv_mass; id maps
     if (!buildEffects<float, float>(scene).empty()) b += 2 * real; // ax, ay (cheap: effects size their tables lazily)
-    if (scene.contacts.enabled) b += ContactsEffect<float, float, SqrtMode::Exact, false>::bytesPerParticle(real, pos);
+    if (scene.contacts.enabled) b += ContactsEffect<float, float, SqrtMode::Exact, false>::bytesPerParticle(real, pos, usesNeighbourList(scene));
     return b;
 }
 

@@ -6,8 +6,10 @@
 // Step order (each stage a parallel phase; a stage reads what the one before it wrote):
 //   integrate   the state form's update (physics/state_form.hpp), gravity and the velocity
 //               threshold folded in; zero a; check finite and inside the world
-//   grid        counting sort into cells (grid/hash_grid.hpp); every `reorder_every` steps the
-//               arrays are permuted by cell                            (with contacts only)
+//   grid        counting sort into cells (grid/hash_grid.hpp) and the neighbour list
+//               (grid/neighbour_list.hpp), when a disk may have moved skin/2 since the last;
+//               at such a rebuild, every `reorder_every` steps, the arrays are permuted by cell
+//               (with contacts only; without the list: sort every step)
 //   contacts    effects/contacts.hpp                                    depends on: grid
 //   walls       effects/walls.hpp
 //   segments    effects/segments.hpp
@@ -36,13 +38,27 @@ using EffectList = std::vector<std::unique_ptr<Effect<Real, Pos>>>;
 /// Whether the scene needs the hash grid of disks (a stage of its own, before the effects).
 inline bool needsGrid(const Scene& scene) { return scene.contacts.enabled; }
 
+/// Whether the contacts take their pairs from the neighbour list (the impulse response's
+/// Gauss–Seidel order needs each pair once: the grid's).
+inline bool usesNeighbourList(const Scene& scene) {
+    return scene.contacts.enabled && scene.contacts.neighbour_list &&
+           scene.numerics.response != CollisionResponse::Impulse;
+}
+
+/// The neighbour list's skin for disks of largest radius radius_max (unit: m); 0 without it.
+inline double neighbourSkin(const Scene& scene, double radius_max) {
+    if (!usesNeighbourList(scene)) return 0.0;
+    return scene.contacts.skin_auto ? kAutoSkinDiameters * 2.0 * radius_max : scene.contacts.skin;
+}
+
 template <class Real, class Pos>
 std::unique_ptr<Effect<Real, Pos>> makeContacts(const Scene& s) {
     const bool impulse = s.numerics.response == CollisionResponse::Impulse;
+    const bool listed = usesNeighbourList(s);
     auto make = [&](auto mode) -> std::unique_ptr<Effect<Real, Pos>> {
         constexpr SqrtMode kMode = decltype(mode)::value;
-        if (impulse) return std::make_unique<ContactsEffect<Real, Pos, kMode, true>>(s.contacts, s.numerics);
-        return std::make_unique<ContactsEffect<Real, Pos, kMode, false>>(s.contacts, s.numerics);
+        if (impulse) return std::make_unique<ContactsEffect<Real, Pos, kMode, true>>(s.contacts, s.numerics, false);
+        return std::make_unique<ContactsEffect<Real, Pos, kMode, false>>(s.contacts, s.numerics, listed);
     };
     switch (s.numerics.sqrt) {
     case SqrtMode::Exact: return make(std::integral_constant<SqrtMode, SqrtMode::Exact>{});

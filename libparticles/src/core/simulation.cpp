@@ -29,6 +29,7 @@
 #include "core/time_step.hpp"
 #include "effects/gravity.hpp"
 #include "grid/hash_grid.hpp"
+#include "grid/neighbour_list.hpp"
 #include "particles/errors.hpp"
 #include "particles/simulation.hpp"
 #include "physics/state_form.hpp"
@@ -116,9 +117,19 @@ public:
             m_store.index_of_id[i] = static_cast<std::uint32_t>(i);
         }
         for (unsigned s = 0; s < 4; ++s) m_open_sides |= scene.open_sides[s] ? 1u << s : 0u;
+        m_use_list = usesNeighbourList(scene);
+        if (m_use_list) {
+            m_skin = neighbourSkin(scene, radius_max);
+            // The list's rounding margin (rebuildDue()): below it the skin is all error.
+            m_skin_margin = 1e-5 * (2.0 * radius_max + m_skin);
+            // Far from the origin a position's own rounding moves it up to half an ulp per step.
+            const double extent = std::max(scene.world_size[0], scene.world_size[1]);
+            m_step_rounding = 0.5 * extent * static_cast<double>(std::numeric_limits<Pos>::epsilon());
+        }
         if (m_has_grid) {
-            // Largest contact distance is 2·r_max. Cells near one per disk keep the grid small.
-            m_grid.configure(scene.world_size[0], scene.world_size[1], 2.0 * radius_max, std::max<std::size_t>(4 * n, 1024));
+            // Cells near one per disk keep the grid small.
+            m_grid.configure(scene.world_size[0], scene.world_size[1], gridCellRange(scene, radius_max),
+                             std::max<std::size_t>(4 * n, 1024));
         }
         m_chunk_ok.assign(std::max(1, chunkCount(n)), 1);
         if (scene.relax.enabled && !options.resume_from) relax();
@@ -201,7 +212,13 @@ public:
         integrate += describeGravity(m_scene.gravity);
         if (m_scene.velocity_threshold.enabled) integrate += "; velocity threshold " + num(m_scene.velocity_threshold.min_speed);
         std::vector<std::string> lines{line("integrate", integrate)};
-        if (m_has_grid)
+        if (m_has_grid && m_use_list)
+            lines.push_back(line("grid", "neighbour list, skin " + num(m_skin) + " m, rebuilt when a disk may have moved skin/2 " +
+                                             "(counting sort into " + std::to_string(m_grid.cellsX()) + " x " +
+                                             std::to_string(m_grid.cellsY()) + " cells of " + num(m_grid.cellSize()) +
+                                             "); reorder at a rebuild " + std::to_string(m_options.reorder_every) +
+                                             " or more steps after the last"));
+        else if (m_has_grid)
             lines.push_back(line("grid", "counting sort into " + std::to_string(m_grid.cellsX()) + " x " +
                                              std::to_string(m_grid.cellsY()) + " cells of " + num(m_grid.cellSize()) +
                                              "; reorder every " + std::to_string(m_options.reorder_every) + " steps"));
@@ -210,7 +227,7 @@ public:
     }
 
     std::size_t memoryBytes() const override {
-        std::size_t b = m_store.bytes() + m_grid.bytes() + m_alt_real.capacity() * sizeof(Real) +
+        std::size_t b = m_store.bytes() + m_grid.bytes() + m_list.bytes() + m_alt_real.capacity() * sizeof(Real) +
                         (kMixed ? m_alt_pos.capacity() * sizeof(Pos) : 0) +
                         m_alt_index.capacity() * sizeof(std::uint32_t);
         if (!m_has_accel) b -= 2 * m_store.size() * sizeof(Real);
@@ -226,6 +243,10 @@ public:
         info.stripes = m_grid.stripeCount();
         info.stripe_width = m_grid.stripeWidth();
         info.stripe_axis = m_grid.uIsX() ? 'x' : 'y';
+        info.neighbour_list = m_use_list;
+        info.skin = m_skin;
+        info.rebuilds = m_rebuilds;
+        info.list_entries = m_use_list ? m_list.entries() : 0;
         return info;
     }
 
@@ -276,7 +297,7 @@ public:
                 return e;
             });
         });
-        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, *m_executor};
+        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, *m_executor, listOrNull()};
         for (const auto& e : m_effects) sums.add(e->energy(ctx));
         Observables o;
         o.kinetic_energy = sums.kinetic;
@@ -325,6 +346,8 @@ public:
         copy(m_store.inv_mass, out.inv_mass);
         withForm([&](const auto& form) { form.save(out); });
         out.overlap = m_monitor.history();
+        out.list_drift = m_drift;
+        out.list_last_reorder = m_use_list ? m_last_reorder : -1;
     }
 
     void restore(const Checkpoint& c) override {
@@ -342,6 +365,8 @@ public:
         if (!withForm([&](const auto& form) { return form.canRestore(c, n); }))
             throw ConfigError("numerics.dashpot_velocity = \"extrapolated\" needs the previous step's accelerations, which "
                               "trajectory files do not store: this run cannot resume from a file");
+        if (c.list_last_reorder >= 0 && !(std::isfinite(c.list_drift) && c.list_drift >= 0.0))
+            throw ConfigError("checkpoint list_drift " + num(c.list_drift) + " is not a length >= 0");
         // Checked before anything changes: a refused checkpoint leaves the state as it was.
         std::vector<bool> seen(m_total, false);
         for (const std::int64_t id : c.id) {
@@ -378,8 +403,19 @@ public:
             m_time0 = c.time;
             m_step0 = c.step;
         }
-        // The grid is derived state: rebuilt from the restored order, exactly as it was.
+        // The grid and the list are derived state: rebuilt from the restored order. The list's
+        // cadence differs from the run that wrote the checkpoint; the results do not depend on it.
         if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, *m_executor);
+        if (m_use_list) {
+            buildList(*m_executor);
+            // The writer's schedule (Checkpoint::list_drift): its drift bounds this list's too.
+            if (c.list_last_reorder >= 0) {
+                m_drift = c.list_drift;
+                m_last_reorder = c.list_last_reorder;
+            } else {
+                m_last_reorder = c.step;
+            }
+        }
     }
 
 private:
@@ -395,6 +431,22 @@ private:
         withForm([&](auto& form) { form.resize(n); });
         m_outflow = static_cast<std::int64_t>(m_total - n);
     }
+
+    const NeighbourList* listOrNull() const { return m_use_list ? &m_list : nullptr; }
+
+    /// The list of the grid just built; the drift since starts from zero.
+    void buildList(Executor& executor) {
+        m_list.build(m_grid, m_store.x.data(), m_store.y.data(), m_store.radius.data(), m_store.id.data(), m_store.size(),
+                     static_cast<Real>(m_skin), executor);
+        m_drift = 0.0;
+        m_list_valid = true;
+        ++m_rebuilds;
+    }
+
+    /// A pair outside the list was at least S + skin apart at its build; it can touch now only
+    /// when the two disks moved 2·drift > skin between them (less the rounding of the distances:
+    /// m_skin_margin). Skin 0: every step.
+    bool rebuildDue() const { return !m_list_valid || 2.0 * m_drift >= m_skin - m_skin_margin; }
 
     template <class F>
     decltype(auto) withForm(F&& f) {
@@ -447,7 +499,7 @@ private:
         integrate();
         m_times.phases[0].seconds += seconds(t0, Clock::now());
         ++m_step;
-        computeForces(m_options.reorder_every > 0 && m_step % m_options.reorder_every == 0);
+        computeForces(!m_use_list && m_options.reorder_every > 0 && m_step % m_options.reorder_every == 0);
         withForm([&](auto& form) {
             if constexpr (std::decay_t<decltype(form)>::kSecondKick) {
                 // Velocity Verlet's second half kick, v_{n+1} = v_{n+1/2} + ½·a_{n+1}·dt (timed as integrate).
@@ -465,12 +517,22 @@ private:
         const std::size_t n = m_store.size();
         const IntegrateParams<Real> k = integrateParams();
         const int chunks = std::max(1, chunkCount(n));
+        if (m_use_list) m_chunk_step2.resize(static_cast<std::size_t>(chunks));
         withForm([&](auto& form) {
             phaseExecutor().parallelFor(chunks, [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
                 m_chunk_ok[chunk] = form.integrate(m_store, begin, end, k);
+                // The chunk is in cache: its longest step costs a read of d, for the list's drift.
+                if (m_use_list) m_chunk_step2[static_cast<std::size_t>(chunk)] = form.maxStep2(m_store, begin, end, k);
             });
         });
+        if (m_use_list) {
+            // No per-disk record: the drift is bounded by the sum of each step's longest step.
+            Real longest2 = Real(0);
+            for (const Real s2 : m_chunk_step2) longest2 = std::max(longest2, s2);
+            m_drift += std::sqrt(static_cast<double>(longest2)) * (1.0 + 1e-6) + m_step_rounding;
+            if (!std::isfinite(m_drift)) m_list_valid = false; // a disk gone non-finite is reported below
+        }
         bool left = false;
         for (int chunk = 0; chunk < chunks; ++chunk) {
             if (m_chunk_ok[chunk]) continue;
@@ -533,12 +595,13 @@ private:
         for (std::size_t k = 0; k < kept; ++k) m_store.index_of_id[m_store.id[k]] = static_cast<std::uint32_t>(k);
         m_outflow += static_cast<std::int64_t>(n - kept);
         m_leaving.clear();
+        m_list_valid = false; // its rows hold the old slots
     }
 
     EffectContext<Real, Pos> context() {
         EffectContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, phaseExecutor(),
                                      withForm([&](auto& form) { return form.velocitySource(m_store, m_dt); }), m_dt,
-                                     time(), {}};
+                                     time(), {}, listOrNull()};
         if (withForm([](const auto& form) { return form.foldsImpulse(); }))
             ctx.velocity_changed = [this] { withForm([&](auto& form) { form.foldImpulse(m_store, phaseExecutor()); }); };
         return ctx;
@@ -546,13 +609,25 @@ private:
 
     /// The forces of the current positions: the grid, then every effect in pipeline order. With
     /// `springs_only` ([relax]), only the effects that relaxation relaxes, untimed.
+    /// With the neighbour list the grid is sorted (and the arrays reordered, when `reorder` or
+    /// when reorder_every steps have passed since the last) only when the list is rebuilt.
     void computeForces(bool reorder, bool springs_only = false) {
         std::size_t phase = 1;
         if (m_has_grid) {
             enter("grid");
             const auto t0 = Clock::now();
-            m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), phaseExecutor());
-            if (reorder) reorderByCell();
+            if (!m_use_list) {
+                m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), phaseExecutor());
+                if (reorder) reorderByCell();
+            } else if (rebuildDue()) {
+                m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), phaseExecutor());
+                const int every = m_options.reorder_every;
+                if (reorder || (every > 0 && m_step - m_last_reorder >= every)) {
+                    reorderByCell();
+                    m_last_reorder = m_step;
+                }
+                buildList(phaseExecutor());
+            }
             m_times.phases[phase++].seconds += seconds(t0, Clock::now());
         }
         EffectContext<Real, Pos> ctx = context();
@@ -609,7 +684,7 @@ private:
             }
         }
         if (!m_monitor.observe(deepest.delta, m_step) || who == nullptr) return;
-        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, *m_executor};
+        const ObserveContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, *m_executor, listOrNull()};
         m_monitor.warn(who->whoOverlaps(ctx, deepest), deepest.delta, m_step, time());
     }
 
@@ -640,6 +715,7 @@ private:
             for (std::size_t i = 0; i < n; ++i) form.setVelocity(m_store, i, 0.0, 0.0, m_dt);
         });
         auto forces = [&](bool reorder) -> double {
+            m_list_valid = false; // relaxation moves disks without the integrator's drift record
             computeForces(reorder, /*springs_only=*/true);
             double deepest = 0.0;
             for (const auto& e : m_effects) deepest = std::max(deepest, e->takeDeepest().delta);
@@ -707,6 +783,16 @@ private:
     unsigned m_open_sides = 0;      // world.open as sidesPassed()'s bits: 1 left, 2 right, 4 bottom, 8 top
     std::vector<char> m_leaving;    // per slot, during a step that removes disks
     HashGrid m_grid;
+    NeighbourList m_list;
+    bool m_use_list = false;          // usesNeighbourList(scene)
+    bool m_list_valid = false;        // the list's rows are this store's slots
+    double m_skin = 0.0;              // (unit: m)
+    double m_skin_margin = 0.0;       // rounding allowance of rebuildDue() (unit: m)
+    double m_step_rounding = 0.0;     // a position's rounding per step, at the world's far edge (unit: m)
+    double m_drift = 0.0;             // bound on any disk's displacement since the list's build (unit: m)
+    std::int64_t m_rebuilds = 0;
+    std::int64_t m_last_reorder = 0;  // step of the last reorder by cell (list path)
+    std::vector<Real> m_chunk_step2;  // per chunk: the longest step², from integrate
     std::vector<Real> m_alt_real;
     std::vector<Pos> m_alt_pos; // mixed only: the positions' reorder buffer
     std::vector<std::uint32_t> m_alt_index;
@@ -738,6 +824,13 @@ std::vector<double> ExecutionProfile::stripeSeconds() const {
         }
     }
     return out;
+}
+
+double gridCellRange(const Scene& scene, double radius_max) {
+    // Largest contact distance is 2·r_max; with the list, plus the skin, and a hair more, so that a
+    // pair at the cut-off never spans two cells by a rounding of x / cell.
+    if (!detail::usesNeighbourList(scene)) return 2.0 * radius_max;
+    return (2.0 * radius_max + detail::neighbourSkin(scene, radius_max)) * (1.0 + 1e-6);
 }
 
 std::size_t estimateMemoryBytes(const Scene& scene) {

@@ -4,12 +4,13 @@
 
 namespace particles::detail {
 
-std::string describeContacts(const ContactSettings& c, const NumericsSettings& numerics, const HashGrid& grid) {
+std::string describeContacts(const ContactSettings& c, const NumericsSettings& numerics, const HashGrid& grid, bool listed) {
     return "spring-dashpot k = " + num(c.stiffness) + ", c = " + num(c.damping) + (c.clamp ? ", clamped" : "") +
            (numerics.sqrt != SqrtMode::Exact ? std::string(", ") + toString(numerics.sqrt) : "") +
            (numerics.response == CollisionResponse::Impulse ? ", impulse response" : "") + "; " +
-           std::to_string(grid.stripeCount()) + " stripes of " + std::to_string(grid.stripeWidth()) + " columns along " +
-           (grid.uIsX() ? "x" : "y") + ", two colours";
+           (listed ? std::string("over the neighbour list, each disk its own sum in partner-id order")
+                   : std::to_string(grid.stripeCount()) + " stripes of " + std::to_string(grid.stripeWidth()) +
+                         " columns along " + (grid.uIsX() ? "x" : "y") + ", two colours");
 }
 
 } // namespace particles::detail

@@ -2,8 +2,13 @@
 // [contacts]: disk–disk spring-dashpot along the normal (physics/spring_damper.hpp), over the
 // pairs the hash grid finds, in the two-colour striped loop (grid/stripe_scheduler.hpp).
 //
-// One pair walk, forEachContact(), serves the forces, the energy and the search for the deepest
-// pair that a warning names, so the three always agree on which pairs touch and on their overlap.
+// Two pair walks, each serving the forces, the energy and the search for the deepest pair that a
+// warning names, so the three always agree on which pairs touch and on their overlap:
+//   listed   (the default) each disk's row of the neighbour list (grid/neighbour_list.hpp), in
+//            partner-id order; a disk sums its own force and writes only its own slot. Results
+//            depend on the physics only, not on the skin, cell size, cadences or threads.
+//   striped  the grid's half stencil, every step, in the two-colour loop: contacts.neighbour_list
+//            = false, and the impulse response (its Gauss–Seidel order needs each pair once).
 // Kernel variants (numerics.sqrt, numerics.response) are template parameters chosen once, in
 // core/pipeline.hpp.
 
@@ -18,23 +23,32 @@
 
 namespace particles::detail {
 
-std::string describeContacts(const ContactSettings& c, const NumericsSettings& numerics, const HashGrid& grid);
+std::string describeContacts(const ContactSettings& c, const NumericsSettings& numerics, const HashGrid& grid, bool listed);
 
 template <class Real, class Pos, SqrtMode Mode, bool Impulse>
 class ContactsEffect final : public Effect<Real, Pos> {
 public:
-    ContactsEffect(const ContactSettings& settings, const NumericsSettings& numerics)
+    /// listed: the pairs come from the neighbour list (EffectContext::neighbours), not the grid.
+    ContactsEffect(const ContactSettings& settings, const NumericsSettings& numerics, bool listed)
         : m_settings(settings), m_numerics(numerics),
-          m_law{static_cast<Real>(settings.stiffness), static_cast<Real>(settings.damping), settings.clamp} {}
+          m_law{static_cast<Real>(settings.stiffness), static_cast<Real>(settings.damping), settings.clamp},
+          m_listed(listed) {}
+
+    /// Rows of a neighbour list per disk that bytesPerParticle() plans for: the six neighbours of
+    /// a dense packing and one in the skin.
+    static constexpr std::size_t kPlannedEntries = 7;
 
     /// Per disk: the grid's item, cell and bucket tables, its reorder buffer and about one cell
-    /// start per disk; under mixed precision the positions' own reorder buffer.
-    static std::size_t bytesPerParticle(std::size_t real, std::size_t pos) {
-        return 4 * 4 + real + (pos != real ? pos : 0);
+    /// start per disk; under mixed precision the positions' own reorder buffer; with the list,
+    /// its offset and about kPlannedEntries entries.
+    static std::size_t bytesPerParticle(std::size_t real, std::size_t pos, bool listed) {
+        return 4 * 4 + real + (pos != real ? pos : 0) + (listed ? 4 * (1 + kPlannedEntries) : 0);
     }
 
     const char* name() const override { return "contacts"; }
-    std::string describe(const HashGrid* grid) const override { return describeContacts(m_settings, m_numerics, *grid); }
+    std::string describe(const HashGrid* grid) const override {
+        return describeContacts(m_settings, m_numerics, *grid, m_listed);
+    }
     double relaxStiffness() const override { return 6.0 * m_settings.stiffness; }
 
     /// visit(i, j, geometry) for every touching pair of stripe s, each pair once. The forces use
@@ -52,7 +66,29 @@ public:
     /// Force: accumulate accelerations. Impulse (the seed's response): apply each pair's velocity
     /// change at once, so the pairs after it see the new velocity (Gauss–Seidel, still
     /// deterministic: each stripe walks its pairs in one order, and the colours keep tasks apart).
+    /// visit(j, geometry) for every partner j of slot i in the list that touches it, in
+    /// partner-id order; entries that do not touch are skipped, never added as zeros (a zero can
+    /// turn a −0 sum into +0: the skin would show in the bits).
+    template <SqrtMode GeometryMode = Mode, class Store, class Visit>
+    static void forEachListedContact(const NeighbourList& list, std::size_t i, const Store& p, Visit&& visit) {
+        const std::uint32_t* partner = list.partners();
+        const std::uint32_t k1 = list.offsets()[i + 1];
+        const auto xi = p.x[i], yi = p.y[i];
+        const Real ri = p.radius[i];
+        const std::uint32_t id_i = p.id[i];
+        for (std::uint32_t k = list.offsets()[i]; k < k1; ++k) {
+            const std::uint32_t j = partner[k];
+            const Real rx = static_cast<Real>(p.x[j] - xi), ry = static_cast<Real>(p.y[j] - yi);
+            const Real d2 = rx * rx + ry * ry;
+            const Real S = ri + p.radius[j];
+            if (d2 < S * S) visit(j, contactGeometry<GeometryMode>(rx, ry, d2, S, id_i, p.id[j]));
+        }
+    }
+
     void apply(EffectContext<Real, Pos>& ctx) override {
+        if constexpr (!Impulse) {
+            if (ctx.neighbours) return applyListed(ctx, *ctx.neighbours);
+        }
         auto& p = ctx.store;
         const HashGrid& grid = *ctx.grid;
         Real* ax = p.ax.data();
@@ -93,6 +129,23 @@ public:
 
     EnergySums energy(const ObserveContext<Real, Pos>& ctx) const override {
         const SpringDamper<double> law{m_settings.stiffness, m_settings.damping, m_settings.clamp};
+        if (ctx.neighbours) {
+            const std::size_t n = ctx.store.size();
+            return sumOverTasks(ctx.executor, std::max(1, chunkCount(n)), [&](int chunk) {
+                EnergySums e;
+                const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+                for (std::size_t i = begin; i < end; ++i) {
+                    const std::uint32_t id_i = ctx.store.id[i];
+                    forEachListedContact<SqrtMode::Exact>(*ctx.neighbours, i, ctx.store, [&](std::uint32_t j, const ContactGeometry<Real>& g) {
+                        if (ctx.store.id[j] < id_i) return; // each pair once, from its lower id
+                        e.potential += law.energy(g.delta);
+                        e.max_overlap = std::max(e.max_overlap, static_cast<double>(g.delta));
+                        ++e.contacts;
+                    });
+                }
+                return e;
+            });
+        }
         return sumOverTasks(ctx.executor, ctx.grid->stripeCount(), [&](int s) {
             EnergySums e;
             forEachContact<SqrtMode::Exact>(*ctx.grid, s, ctx.store, [&](std::uint32_t, std::uint32_t, const ContactGeometry<Real>& g) {
@@ -109,6 +162,19 @@ public:
     std::string whoOverlaps(const ObserveContext<Real, Pos>& ctx, const TaskOverlap& o) const override {
         double best = -1.0;
         std::uint32_t bi = 0, bj = 0;
+        if (ctx.neighbours) {
+            // o.task is a chunk of slots here.
+            const std::size_t n = ctx.store.size(), begin = static_cast<std::size_t>(o.task) * kChunkSize;
+            for (std::size_t i = begin; i < std::min(n, begin + kChunkSize); ++i)
+                forEachListedContact<SqrtMode::Exact>(*ctx.neighbours, i, ctx.store, [&](std::uint32_t j, const ContactGeometry<Real>& g) {
+                    if (g.delta > best && ctx.store.id[i] < ctx.store.id[j]) {
+                        best = g.delta;
+                        bi = static_cast<std::uint32_t>(i);
+                        bj = j;
+                    }
+                });
+            return "particles " + std::to_string(ctx.store.id[bi]) + " and " + std::to_string(ctx.store.id[bj]);
+        }
         forEachContact<SqrtMode::Exact>(*ctx.grid, o.task, ctx.store, [&](std::uint32_t i, std::uint32_t j, const ContactGeometry<Real>& g) {
             if (g.delta > best) {
                 best = g.delta;
@@ -120,10 +186,43 @@ public:
     }
 
 private:
+    /// The listed force pass: one task per chunk of slots, each disk's sum in registers.
+    void applyListed(EffectContext<Real, Pos>& ctx, const NeighbourList& list) {
+        auto& p = ctx.store;
+        Real* ax = p.ax.data();
+        Real* ay = p.ay.data();
+        const Real* vx = ctx.velocity.x;
+        const Real* vy = ctx.velocity.y;
+        const Real scale = ctx.velocity.scale;
+        const Real* inv_mass = p.inv_mass.data();
+        const std::size_t n = p.size();
+        const int chunks = std::max(1, chunkCount(n));
+        m_deepest.resize(static_cast<std::size_t>(chunks));
+        ctx.executor.parallelFor(chunks, [&](int chunk) {
+            const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            Real best_delta = Real(0);
+            for (std::size_t i = begin; i < end; ++i) {
+                const Real vxi = vx[i], vyi = vy[i];
+                Real fx = Real(0), fy = Real(0);
+                forEachListedContact(list, i, p, [&](std::uint32_t j, const ContactGeometry<Real>& g) {
+                    const Real v_normal = ((vx[j] - vxi) * g.nx + (vy[j] - vyi) * g.ny) * scale;
+                    const Real f = m_law.force(g.delta, v_normal);
+                    fx += f * g.nx;
+                    fy += f * g.ny;
+                    best_delta = std::max(best_delta, g.delta);
+                });
+                ax[i] -= fx * inv_mass[i];
+                ay[i] -= fy * inv_mass[i];
+            }
+            m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(best_delta), chunk};
+        });
+    }
+
     ContactSettings m_settings;
     NumericsSettings m_numerics;
     SpringDamper<Real> m_law;
-    std::vector<TaskOverlap> m_deepest; // per stripe
+    bool m_listed;
+    std::vector<TaskOverlap> m_deepest; // per stripe, or per chunk when listed
 };
 
 } // namespace particles::detail

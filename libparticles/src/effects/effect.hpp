@@ -8,7 +8,9 @@
 // its own, and every global sum (energies, counts, deepest overlap) goes through
 // sumOverTasks(), the one reduction, in task order. Ownership today: a chunk task writes only
 // its own slots; a stripe task writes its stripe and the first column of the next (the
-// two-colour rule of grid/stripe_scheduler.hpp). A domain decomposition (docs/design.md, "Scale
+// two-colour rule of grid/stripe_scheduler.hpp). Between rebuilds of the neighbour list the grid
+// is the one of the last rebuild: a disk has moved less than skin/2 since, which keeps the walls'
+// boundary cells a superset of the disks that can touch a wall. A domain decomposition (docs/design.md, "Scale
 // beyond one machine") adds ghost copies of the neighbours and keeps these kernels.
 //
 // Why virtual functions and not a compile-time list: the set of effects is the scene's, known at
@@ -23,6 +25,7 @@
 
 #include "core/particle_store.hpp"
 #include "grid/hash_grid.hpp"
+#include "grid/neighbour_list.hpp"
 #include "particles/executor.hpp"
 
 namespace particles::detail {
@@ -103,6 +106,9 @@ struct EffectContext {
     /// The impulse response changed the velocity source in place: the state form folds it back
     /// into the state (the absolute form's x_prev). Empty when there is nothing to fold.
     std::function<void()> velocity_changed;
+    /// The contacts' Verlet list (grid/neighbour_list.hpp), current for these positions; null
+    /// when the contacts walk the grid itself (contacts.neighbour_list = false, impulse response).
+    const NeighbourList* neighbours = nullptr;
 };
 
 /// What observables and diagnostics see: the same, read-only.
@@ -111,6 +117,7 @@ struct ObserveContext {
     const ParticleStore<Real, Pos>& store;
     const HashGrid* grid;
     Executor& executor;
+    const NeighbourList* neighbours = nullptr; ///< as EffectContext::neighbours
 };
 
 template <class Real, class Pos>

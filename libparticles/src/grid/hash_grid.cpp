@@ -34,7 +34,14 @@ void HashGrid::configure(double width, double height, double min_cell_size, std:
 
 void HashGrid::markSorted(Executor& executor) {
     const std::size_t n = m_items.size();
-    executor.parallelFor(std::max(1, chunkCount(n)), [&](int chunk) {
+    const int chunks = std::max(1, chunkCount(n));
+    // The bucket table is free between builds: it takes the permuted cells, then swaps in.
+    executor.parallelFor(chunks, [&](int chunk) {
+        const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+        for (std::size_t k = begin; k < end; ++k) m_bucket[k] = m_cell_of[m_items[k]];
+    });
+    m_cell_of.swap(m_bucket);
+    executor.parallelFor(chunks, [&](int chunk) {
         const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
         for (std::size_t k = begin; k < end; ++k) m_items[k] = static_cast<std::uint32_t>(k);
     });

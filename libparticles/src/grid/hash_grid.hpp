@@ -52,6 +52,8 @@ public:
     const std::uint32_t* cellStart() const { return m_cell_start.data(); }
     const std::uint32_t* items() const { return m_items.data(); }
     std::uint32_t* items() { return m_items.data(); }
+    /// The cell of slot i at the last build (kept current by markSorted()).
+    std::uint32_t cellOfSlot(std::size_t i) const { return m_cell_of[i]; }
     /// Sorted item range of stripe s (its cells are contiguous).
     std::uint32_t stripeItemBegin(int s) const { return m_cell_start[static_cast<std::size_t>(m_stripe_col[s]) * m_nv]; }
 
@@ -63,7 +65,8 @@ public:
     template <class Real>
     void build(const Real* x, const Real* y, std::size_t n, Executor& executor);
 
-    /// After the particle arrays were permuted into `items` order: items become the identity.
+    /// After the particle arrays were permuted into `items` order: items become the identity,
+    /// and the cells of the slots follow the disks to their new slots.
     void markSorted(Executor& executor);
 
 private:

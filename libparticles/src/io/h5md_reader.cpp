@@ -17,6 +17,7 @@
 // readResumeData() reads the committed checkpoint slot (hdf5_handle.hpp, "what the writer and the
 // readers of our own trajectories share").
 
+#include <cmath>
 #include <algorithm>
 #include <cstdint>
 #include <iterator>
@@ -233,6 +234,16 @@ ResumeData readResumeDataOnce(const std::string& path) {
         if (detail::attributeExists(f, base, detail::kOverlapCountAttributes[a]))
             *counts[a] = detail::readAttribute<std::int64_t>(context, f, base, detail::kOverlapCountAttributes[a],
                                                              H5T_NATIVE_INT64);
+    // The neighbour list's schedule; an earlier version's file has none (-1: rebuilt afresh).
+    if (detail::attributeExists(f, base, detail::kListDriftAttribute) &&
+        detail::attributeExists(f, base, detail::kListReorderAttribute)) {
+        c.list_drift = detail::readAttribute<double>(context, f, base, detail::kListDriftAttribute, H5T_NATIVE_DOUBLE);
+        c.list_last_reorder =
+            detail::readAttribute<std::int64_t>(context, f, base, detail::kListReorderAttribute, H5T_NATIVE_INT64);
+        if (!std::isfinite(c.list_drift) || c.list_drift < 0 || c.list_last_reorder > c.step)
+            context.invalid("'" + base + "@" + detail::kListDriftAttribute + "' and '@" + detail::kListReorderAttribute +
+                            "' are not a drift >= 0 and a step <= the checkpoint's");
+    }
     return data;
 }
 

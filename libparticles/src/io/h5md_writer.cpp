@@ -409,6 +409,9 @@ private:
             putAttribute(group.get(), slot, detail::kOverlapRealAttributes[a], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &reals[a]);
         for (std::size_t a = 0; a < counts.size(); ++a)
             putAttribute(group.get(), slot, detail::kOverlapCountAttributes[a], H5T_STD_I64LE, H5T_NATIVE_INT64, &counts[a]);
+        putAttribute(group.get(), slot, detail::kListDriftAttribute, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &checkpoint.list_drift);
+        putAttribute(group.get(), slot, detail::kListReorderAttribute, H5T_STD_I64LE, H5T_NATIVE_INT64,
+                     &checkpoint.list_last_reorder);
     }
 
     /// Writes the scalar attribute <object>@<name> in place, creating it on first use.

@@ -486,6 +486,9 @@ inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",
 /// Slots of earlier files lack them: they read as zero (the monitor starts afresh).
 inline constexpr std::array<const char*, 2> kOverlapRealAttributes{"overlap_deepest", "overlap_warned"};
 inline constexpr std::array<const char*, 2> kOverlapCountAttributes{"overlap_deepest_step", "overlap_steps_over"};
+/// The neighbour list's schedule on a checkpoint slot (Checkpoint::list_drift, list_last_reorder).
+inline constexpr const char* kListDriftAttribute = "list_drift";
+inline constexpr const char* kListReorderAttribute = "list_last_reorder";
 /// With open sides (world.open): int64 @count on each slot, the disks it holds (its arrays' first
 /// count entries). Absent: all of them.
 inline constexpr const char* kSlotCountAttribute = "count";

@@ -13,6 +13,7 @@
 // state that gives a velocity v, the start-up (docs/numerics.md H12), the update of one chunk,
 // the rescaling when dt changes, and the velocity the dashpots read (effects/effect.hpp).
 
+#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <variant>
@@ -57,6 +58,19 @@ struct FormBase {
     bool canRestore(const Checkpoint&, std::size_t) const { return true; }
     void load(const Checkpoint&, std::size_t) {}
 };
+
+/// The largest |s|² over slots [begin, end) of the step vectors s_i = (sx[i], sy[i]) · factor:
+/// after integrate, the square of the longest step a disk of the chunk just took (the neighbour
+/// list's drift bound, core/simulation.cpp).
+template <class Real>
+Real largestStep2(const Real* sx, const Real* sy, std::size_t begin, std::size_t end, Real factor) {
+    Real best = Real(0);
+    for (std::size_t i = begin; i < end; ++i) {
+        const Real x = sx[i] * factor, y = sy[i] * factor;
+        best = std::max(best, x * x + y * y);
+    }
+    return best;
+}
 
 /// The scalar update of the non-default forms (they exist to be measured, not to be fast).
 template <class Real, class Pos, class Form>
@@ -110,6 +124,10 @@ struct DisplacementForm : FormBase<Real, Pos> {
         using F = std::false_type;
         if (k.has_accel) return k.threshold ? run(T{}, T{}) : run(T{}, F{});
         return k.threshold ? run(F{}, T{}) : run(F{}, F{});
+    }
+    /// d is the step just taken (zero for a disk the threshold kept still).
+    Real maxStep2(const Store& p, std::size_t begin, std::size_t end, const IntegrateParams<Real>&) const {
+        return largestStep2(p.dx.data(), p.dy.data(), begin, end, Real(1));
     }
 };
 
@@ -171,6 +189,10 @@ struct AbsoluteForm : FormBase<Real, Pos> {
     }
     bool integrate(Store& p, std::size_t begin, std::size_t end, const IntegrateParams<Real>& k) {
         return integrateScalar(*this, p, begin, end, k);
+    }
+    /// x − x_prev, as update() left it in vx, vy.
+    Real maxStep2(const Store&, std::size_t begin, std::size_t end, const IntegrateParams<Real>&) const {
+        return largestStep2(vx.data(), vy.data(), begin, end, Real(1));
     }
     /// The impulse changed x − x_prev in vx, vy: it goes back into x_prev.
     bool foldsImpulse() const { return true; }
@@ -260,6 +282,10 @@ struct VelocityStateForm : FormBase<Real, Pos> {
         }
     }
     VelocitySource<Real> velocitySource(Store& p, double) { return {p.dx.data(), p.dy.data(), Real(1), false}; }
+    /// The drift x += v·dt (driftWithVelocity), v as it is after the update.
+    Real maxStep2(const Store& p, std::size_t begin, std::size_t end, const IntegrateParams<Real>& k) const {
+        return largestStep2(p.dx.data(), p.dy.data(), begin, end, k.dt);
+    }
     void setVelocity(Store& p, std::size_t i, double vx, double vy, double) {
         p.dx[i] = static_cast<Real>(vx);
         p.dy[i] = static_cast<Real>(vy);

@@ -498,7 +498,7 @@ private:
     }
 
     void makeGridLines() {
-        const GridGeometry g = GridGeometry::ofEngine(m_subject.world_size, m_subject.radius);
+        const GridGeometry g = GridGeometry::ofEngine(m_subject.world_size, m_subject.radius, m_subject.cell_range);
         const auto& m = m_mapping;
         // On pixel centres, so each line is one pixel wide wherever it falls.
         auto column = [&](double x) { return std::clamp(std::floor(m.pixelX(x)), double(m.x0), double(m.x1 - 1)) + 0.5; };

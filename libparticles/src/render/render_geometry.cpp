@@ -66,14 +66,15 @@ DiskMethod diskMethodFromString(std::string_view name) {
     throw ConfigError("--method " + std::string(name) + ": expected auto, points or binned");
 }
 
-GridGeometry GridGeometry::ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius) {
-    // The same arithmetic as detail::HashGrid::configure() with the contact range 2·r_max and
-    // max(4N, 1024) cells, as Simulation builds it.
+GridGeometry GridGeometry::ofEngine(std::array<double, 2> world_size, const std::vector<double>& radius,
+                                    double cell_range) {
+    // The same arithmetic as detail::HashGrid::configure() with the contact range (2·r_max, or
+    // gridCellRange()) and max(4N, 1024) cells, as Simulation builds it.
     double r_max = 0.0;
     for (double r : radius) r_max = std::max(r_max, r);
     const double width = world_size[0], height = world_size[1];
     const std::size_t max_cells = std::max<std::size_t>(4 * radius.size(), 1024);
-    double cell = 2.0 * r_max;
+    double cell = cell_range > 0.0 ? cell_range : 2.0 * r_max;
     if (!(cell > 0.0) || width * height / (cell * cell) > static_cast<double>(max_cells))
         cell = std::sqrt(width * height / static_cast<double>(max_cells));
     GridGeometry g;

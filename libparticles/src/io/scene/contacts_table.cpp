@@ -4,7 +4,7 @@
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "overlap_warning"};
+constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "overlap_warning", "neighbour_list", "skin"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "contacts");
@@ -18,6 +18,13 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
     if (const toml::node* n = t.get("clamp")) c.clamp = in.boolean(*n, t.path("clamp"));
     if (const toml::node* n = t.get("overlap_warning"))
         c.overlap_warning = in.positive(*n, t.path("overlap_warning"));
+    if (const toml::node* n = t.get("neighbour_list")) c.neighbour_list = in.boolean(*n, t.path("neighbour_list"));
+    if (const toml::node* n = t.get("skin")) {
+        c.skin_auto = n->is_string() && n->as_string()->get() == "auto";
+        if (!c.skin_auto && !n->is_number())
+            in.fail(n, t.path("skin"), "expected a length >= 0 in m or \"auto\", got " + describeType(*n));
+        if (!c.skin_auto) c.skin = in.nonNegative(*n, t.path("skin"));
+    }
 }
 
 void write(TomlWriter& out, const Scene& scene) {
@@ -27,6 +34,11 @@ void write(TomlWriter& out, const Scene& scene) {
     out.real("damping", scene.contacts.damping);
     out.boolean("clamp", scene.contacts.clamp);
     out.real("overlap_warning", scene.contacts.overlap_warning);
+    out.boolean("neighbour_list", scene.contacts.neighbour_list);
+    if (scene.contacts.skin_auto)
+        out.string("skin", "auto");
+    else
+        out.real("skin", scene.contacts.skin);
 }
 
 } // namespace

@@ -15,6 +15,7 @@ add_executable(core_tests
   core/spawn_test.cpp
   core/open_sides_test.cpp
   core/parallel_grain_test.cpp
+  core/state_edit_test.cpp
   exec/executor_test.cpp
   grid/hash_grid_test.cpp
   physics/collision_test.cpp

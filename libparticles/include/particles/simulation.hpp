@@ -286,6 +286,39 @@ public:
         char stripe_axis = 'x';       ///< 'x': stripes of columns; 'y': of rows
     };
     virtual GridInfo gridInfo() const = 0; ///< the grid of the contact search
+
+    /// Read-only pointers to the engine's own arrays, in memory order (slot i holds particle
+    /// id[i]; the order changes as the engine reorders by grid cell), for a caller that must not
+    /// copy a large state (the Python module's view). Valid until the next advance(), restore(),
+    /// setDt(), setPositions() or setVelocities(): any of them may move or reorder the arrays.
+    struct StateView {
+        std::size_t count = 0;               ///< slots: the disks present
+        const std::uint32_t* id = nullptr;   ///< the particle id of each slot
+        int position_bits = 64;              ///< 64: x and y are double; 32: float
+        const void* x = nullptr;             ///< position x per slot (unit: m)
+        const void* y = nullptr;             ///< position y per slot (unit: m)
+        int value_bits = 64;                 ///< 64: the arrays below are double; 32: float
+        /// The state form's second component per slot (numerics.state and numerics.integrator:
+        /// the displacement x − x_prev by default; see Checkpoint::dx).
+        const void* dx = nullptr;
+        const void* dy = nullptr;            ///< see dx
+        const void* radius = nullptr;        ///< per slot (unit: m)
+        const void* inv_mass = nullptr;      ///< 1/m per slot (unit: 1/kg)
+    };
+    /// The view of this step's arrays (see StateView).
+    virtual StateView stateView() const = 0;
+
+    /// Replaces every present disk's position (N × 2, id order, N the disks the run started with;
+    /// rows of disks that left through an open side are ignored), keeping the velocities; the
+    /// forces are then recomputed for the new positions. Throws ConfigError naming the particle
+    /// for a wrong size, a non-finite value or a position outside the world, before anything
+    /// changes.
+    virtual void setPositions(const std::vector<double>& position) = 0;
+    /// Replaces every present disk's step-centred velocity (as Snapshot::velocity, N × 2, id
+    /// order), then recomputes the forces (the dashpots see the new velocities). Throws
+    /// ConfigError naming the particle for a wrong size or a non-finite value, before anything
+    /// changes.
+    virtual void setVelocities(const std::vector<double>& velocity) = 0;
 };
 
 /// Estimates engine memory for a scene before building it (for `info` and a refusal to start a

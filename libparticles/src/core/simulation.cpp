@@ -382,6 +382,31 @@ public:
         if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, *m_executor);
     }
 
+    StateView stateView() const override {
+        StateView v;
+        v.count = m_store.size();
+        v.id = m_store.id.data();
+        v.position_bits = static_cast<int>(sizeof(Pos) * 8);
+        v.value_bits = static_cast<int>(sizeof(Real) * 8);
+        v.x = m_store.x.data();
+        v.y = m_store.y.data();
+        v.dx = m_store.dx.data();
+        v.dy = m_store.dy.data();
+        v.radius = m_store.radius.data();
+        v.inv_mass = m_store.inv_mass.data();
+        return v;
+    }
+
+    void setPositions(const std::vector<double>& position) override {
+        checkStateArray("setPositions", position, /*inside_world=*/true);
+        replaceState(&position, nullptr);
+    }
+
+    void setVelocities(const std::vector<double>& velocity) override {
+        checkStateArray("setVelocities", velocity, /*inside_world=*/false);
+        replaceState(nullptr, &velocity);
+    }
+
 private:
     /// The store and the form's arrays for n present disks of m_total (all ids absent until the
     /// caller fills index_of_id), and the outflow that makes up the difference.
@@ -394,6 +419,52 @@ private:
         }
         withForm([&](auto& form) { form.resize(n); });
         m_outflow = static_cast<std::int64_t>(m_total - n);
+    }
+
+    /// setPositions() / setVelocities(): N × 2 values in id order, finite for the disks present
+    /// (and inside the world for positions), checked before anything changes.
+    void checkStateArray(const char* what, const std::vector<double>& v, bool inside_world) const {
+        if (v.size() != 2 * m_total)
+            throw ConfigError(std::string(what) + ": expected " + std::to_string(m_total) + " x 2 values, got " +
+                              std::to_string(v.size()) + " numbers");
+        for (std::size_t id = 0; id < m_total; ++id) {
+            if (m_store.index_of_id[id] == kAbsent) continue;
+            const double a = v[2 * id], b = v[2 * id + 1];
+            const std::string at = std::string(what) + ": particle " + std::to_string(id) + " at step " +
+                                   std::to_string(m_step) + ": (" + num(a, 17) + ", " + num(b, 17) + ")";
+            if (!std::isfinite(a) || !std::isfinite(b)) throw ConfigError(at + " is not finite");
+            if (inside_world && !(a >= 0.0 && a <= m_scene.world_size[0] && b >= 0.0 && b <= m_scene.world_size[1]))
+                throw ConfigError(at + " is outside the world [0, " + num(m_scene.world_size[0]) + "] x [0, " +
+                                  num(m_scene.world_size[1]) + "]");
+        }
+    }
+
+    /// New positions and/or velocities (id order), the others kept: the step-centred velocity is
+    /// set through each form's rescale() (as setDt() does), the forces recomputed for the new
+    /// state, and the velocity set again against the new accelerations so that it reads back.
+    void replaceState(const std::vector<double>* position, const std::vector<double>* velocity) {
+        const std::size_t n = m_store.size();
+        std::vector<double> v(2 * n);
+        withForm([&](auto& form) {
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::size_t id = m_store.id[i];
+                v[2 * i] = velocity ? (*velocity)[2 * id] : form.velocity(m_store.x[i], m_store.dx[i], accelX(i), m_dt);
+                v[2 * i + 1] = velocity ? (*velocity)[2 * id + 1] : form.velocity(m_store.y[i], m_store.dy[i], accelY(i), m_dt);
+                if (position) {
+                    m_store.x[i] = static_cast<Pos>((*position)[2 * id]);
+                    m_store.y[i] = static_cast<Pos>((*position)[2 * id + 1]);
+                }
+                form.rescale(m_store, i, v[2 * i], v[2 * i + 1], accelX(i), accelY(i), m_dt);
+            }
+        });
+        if (m_has_accel) {
+            std::fill(m_store.ax.begin(), m_store.ax.end(), Real(0));
+            std::fill(m_store.ay.begin(), m_store.ay.end(), Real(0));
+        }
+        computeForces(/*reorder=*/false);
+        withForm([&](auto& form) {
+            for (std::size_t i = 0; i < n; ++i) form.rescale(m_store, i, v[2 * i], v[2 * i + 1], accelX(i), accelY(i), m_dt);
+        });
     }
 
     template <class F>

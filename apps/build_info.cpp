@@ -31,16 +31,7 @@ std::string versionText() {
 }
 
 RunParameters runParameters(const Scene& scene, const Simulation& sim, const Executor& executor) {
-    RunParameters parameters;
-    parameters.scene_toml = sceneToToml(scene);
-    parameters.backend = std::string(executor.name());
-    parameters.threads = executor.concurrency();
-    parameters.dt = sim.dt();
-    parameters.box = scene.world_size;
-    parameters.storage = frameStorage(scene.output);
-    parameters.presence = scene.hasOpenSides();
-    parameters.build_info = programBuildInfo();
-    return parameters;
+    return particles::runParameters(scene, sim, executor, programBuildInfo());
 }
 
 } // namespace particles::app

@@ -83,6 +83,7 @@ add_library(particles_h5md
   src/io/h5md_reader.cpp
   src/io/hdf5_version.cpp
   src/io/lammps_data_reader.cpp
+  src/io/run_parameters.cpp
   src/io/export/trajectory_frames.cpp
   src/io/export/xdmf_writer.cpp
   src/io/export/lammps_data.cpp

@@ -75,6 +75,12 @@ struct RunParameters {
     std::vector<BuildField> build_info;
 };
 
+/// The RunParameters of `sim` (created from `scene`) run on `executor`: the resolved scene, the
+/// executor's name and threads, dt, the world's box, the frames' storage (the scene's [output])
+/// and presence (world.open), and `build_info` for /h5md/creator.
+PARTICLES_API RunParameters runParameters(const Scene& scene, const Simulation& sim, const Executor& executor,
+                                          std::vector<BuildField> build_info);
+
 /// Writes a trajectory frame by frame, flushing each (the layout at the top of this file).
 class PARTICLES_API H5mdWriter {
 public:

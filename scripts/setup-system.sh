@@ -15,6 +15,7 @@ packages=(
   slurm-wlm munge   # the Slurm sweep test (scripts/slurm/test-local-slurm.sh) starts its own daemons
   python3-gsd       # `particles export --to gsd` writes through it (scripts/export-gsd); the interop tests read GSD with it
   lammps python3-paraview python3-mdanalysis   # the interop tests: LAMMPS, ParaView's XDMF reader, MDAnalysis open our files
+  pybind11-dev python3-dev python3-pytest   # the Python module (python/, docs/python.md) and its pytest suite (ctest Python.*)
 )
 
 missing=()

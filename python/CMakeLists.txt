@@ -31,6 +31,11 @@ endforeach()
 
 set(PARTICLES_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
   "where `cmake --install` puts the package, under the prefix (Debian's layout for /usr/bin/python3)")
+if(BUILD_SHARED_LIBS)
+  # The installed module finds the installed shared libraries wherever the prefix is.
+  file(RELATIVE_PATH particles_lib_from_python /root/${PARTICLES_PYTHON_INSTALL_DIR}/particles /root/${CMAKE_INSTALL_LIBDIR})
+  set_target_properties(particles_python PROPERTIES INSTALL_RPATH "$ORIGIN/${particles_lib_from_python}")
+endif()
 install(TARGETS particles_python LIBRARY DESTINATION ${PARTICLES_PYTHON_INSTALL_DIR}/particles)
 list(TRANSFORM particles_python_sources PREPEND particles/)
 install(FILES ${particles_python_sources} DESTINATION ${PARTICLES_PYTHON_INSTALL_DIR}/particles)

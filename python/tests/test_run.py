@@ -90,6 +90,7 @@ def test_unstable_run_raises_unstable_error_with_id_position_step(pile_file):
     # dt 100 times the stable limit, forced: a disk leaves the world within a few steps.
     scene = particles.Scene.from_toml(pile_file, overrides={"time.dt": 0.05})
     sim = particles.Simulation(scene, force_dt=True)
+    sim.write_trajectory(str(pile_file.with_suffix(".h5")), every=1000)
     with pytest.raises(particles.UnstableError) as error:
         sim.run(1000)
     e = error.value
@@ -100,6 +101,10 @@ def test_unstable_run_raises_unstable_error_with_id_position_step(pile_file):
     # the simulation is left at the last good step, still usable
     assert sim.step == e.step - 1
     assert np.all(np.isfinite(sim.positions()))
+    # and the trajectory ends with that last good step, closed
+    with h5py.File(pile_file.with_suffix(".h5"), "r") as f:
+        assert list(f["particles/all/position/step"][:]) == [0, e.step - 1]
+        np.testing.assert_array_equal(f["particles/all/position/value"][-1], sim.positions())
 
 
 def test_io_error_is_os_error(pile_file, tmp_path):

@@ -46,7 +46,7 @@ def test_the_gil_is_released_during_run(pile_file):
     worker.start()
     time.sleep(0.05)
     begin = time.monotonic()
-    sim.run(50000)
+    sim.run(100000)
     end = time.monotonic()
     stop.set()
     worker.join()
@@ -79,3 +79,21 @@ def test_another_thread_cannot_touch_a_running_simulation(pile_file):
     timer.join()
     assert seen == ["the simulation is running (Simulation.run in another thread)"] * 3
     sim.run(10)  # and usable afterwards
+
+
+def test_two_simulations_in_two_threads_give_their_own_results(pile_file):
+    scenes = [particles.Scene.from_toml(pile_file, overrides={"contacts.damping": d}) for d in (2.0, 20.0)]
+    expected = []
+    for scene in scenes:
+        alone = particles.Simulation(scene, backend="tbb" if "tbb" in particles.available_backends() else None,
+                                     threads=2, grain=0)
+        alone.run(300)
+        expected.append(alone.state_hash())
+    sims = [particles.Simulation(scene, threads=2, grain=0) for scene in scenes]
+    workers = [threading.Thread(target=sim.run, args=(300,)) for sim in sims]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    assert [sim.state_hash() for sim in sims] == expected
+    assert expected[0] != expected[1]

@@ -145,6 +145,7 @@ int runCommand(const RunArgs& args) {
         printWarnings(warnings);
         metrics.warnings.insert(metrics.warnings.end(), warnings.begin(), warnings.end());
     };
+    warn(resume.warnings); // a damaged checkpoint slot, and the one taken instead
     std::vector<std::string> warnings;
     auto sim = Simulation::create(scene, *executor, options, &warnings);
     warn(warnings);

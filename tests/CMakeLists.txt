@@ -207,3 +207,18 @@ if(NOT PARTICLES_SANITIZE)
     endif()
   endforeach()
 endif()
+
+# Issue 18 (docs/reliability.md): checksums against damaged trajectories, resource limits
+# checked before allocating, faults injected while writing. Library-level cases and the binary
+# driven as a child process (exit status, messages, peak memory through wait4).
+add_executable(reliability_tests
+  support/test_main.cpp
+  reliability/checksum_test.cpp
+  reliability/corruption_cli_test.cpp
+)
+target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR}
+  ${HDF5_INCLUDE_DIRS})
+target_link_libraries(reliability_tests PRIVATE particles::h5md GTest::gtest ${HDF5_C_LIBRARIES})
+target_compile_definitions(reliability_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>")
+add_dependencies(reliability_tests particles)
+gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")

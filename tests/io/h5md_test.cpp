@@ -959,7 +959,7 @@ Snapshot smoothSnapshot(std::size_t n, std::int64_t step, int k) {
 
 // Issue 14, item 12: shuffle + deflate and float32 frames. The per-particle series carry the
 // filters and the type; everything else (the checkpoint above all: --resume stays exact) stays
-// float64 and unfiltered. Every reader reads every combination, and a resumed writer appends in
+// float64 and uncompressed (frames and checkpoint carry a Fletcher32 checksum, issue 18). Every reader reads every combination, and a resumed writer appends in
 // the file's own storage.
 TEST_F(H5mdTest, FramesStoredDeflatedOrAsFloat32ReadBackAndResume) {
     const std::size_t n = 3000;
@@ -985,8 +985,8 @@ TEST_F(H5mdTest, FramesStoredDeflatedOrAsFloat32ReadBackAndResume) {
         }
         const std::size_t bytes = c.storage.float32 ? 4 : 8;
         const std::vector<H5Z_filter_t> expected_filters =
-            c.storage.deflate ? std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE}
-                              : std::vector<H5Z_filter_t>{};
+            c.storage.deflate ? std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}
+                              : std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32};
         hsize_t stored = 0;
         {
             File f = openRaw(path);
@@ -1000,7 +1000,8 @@ TEST_F(H5mdTest, FramesStoredDeflatedOrAsFloat32ReadBackAndResume) {
             for (const char* name : detail::kCheckpointDatasets) {
                 const std::string path_in_slot = std::string("/checkpoint/slot0/") + name;
                 EXPECT_EQ(typeOf(f.get(), path_in_slot).second, std::size_t{8}) << path_in_slot;
-                EXPECT_TRUE(filtersOf(f.get(), path_in_slot).empty()) << path_in_slot;
+                // Uncompressed, with a checksum (issue 18).
+                EXPECT_EQ(filtersOf(f.get(), path_in_slot), std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32}) << path_in_slot;
             }
             EXPECT_EQ(typeOf(f.get(), "/observables/total_energy/value"), std::make_pair(H5T_FLOAT, std::size_t{8}));
             EXPECT_TRUE(filtersOf(f.get(), "/observables/total_energy/value").empty());
@@ -1011,7 +1012,9 @@ TEST_F(H5mdTest, FramesStoredDeflatedOrAsFloat32ReadBackAndResume) {
             EXPECT_LT(stored, plain_bytes) << "stored bytes of position and velocity";
         }
         if (c.storage.float32 && !c.storage.deflate) {
-            EXPECT_EQ(stored, plain_bytes / 2);
+            // Half the values' bytes; each of the 8 chunks (2 series, 4 frames) keeps its 4-byte checksum.
+            const hsize_t checksums = 8 * 4;
+            EXPECT_EQ(stored, (plain_bytes - checksums) / 2 + checksums);
         }
 
         // Values: exact, or rounded once to float32.

@@ -97,12 +97,15 @@ public:
 /// What `run --resume` needs: the stored scene and the exact state.
 struct ResumeData {
     RunParameters parameters; ///< as the run that wrote the file stored them
-    Checkpoint checkpoint;    ///< the state of the committed checkpoint slot
+    Checkpoint checkpoint;    ///< the state of the committed checkpoint slot (or the other, see warnings)
+    /// Set when the committed slot failed its checksum and the state is the other, older slot's.
+    std::vector<std::string> warnings;
 };
 /// The HDF5 library this program runs with ("1.10.8").
 PARTICLES_API std::string hdf5Version();
 
-/// Throws IoError if the file is not a particles trajectory with a checkpoint.
+/// Throws IoError if the file is not a particles trajectory with a checkpoint, or if its
+/// checkpoint fails its checksum in both slots.
 PARTICLES_API ResumeData readResumeData(const std::string& path);
 
 /// The last frame of any H5MD file (ours or another writer's): positions from

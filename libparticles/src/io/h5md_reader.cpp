@@ -15,7 +15,8 @@
 // of complete frames (a run killed in the middle of a frame leaves rows past it).
 //
 // readResumeData() reads the committed checkpoint slot (hdf5_handle.hpp, "what the writer and the
-// readers of our own trajectories share").
+// readers of our own trajectories share"), or the other one when the committed one fails its
+// checksum (detail::readableCheckpointSlot; ResumeData::warnings says so).
 
 #include <algorithm>
 #include <cstdint>
@@ -171,10 +172,11 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
         const Dataspace file_space(context.check(H5Dget_space(dataset.get()), "get the dataspace of", path));
         context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
                             "select the last frame of", path);
+        const std::string frame_name = path + " frame " + std::to_string(frames - 1);
         const Dataspace memory_space(context.check(H5Screate_simple(2, count, nullptr), "create a dataspace"));
         context.checkStatus(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
                                     H5P_DEFAULT, values.data()),
-                            "read the last frame of", path);
+                            "read", frame_name);
     }
     if (components != 1) detail::keepPlanar(context, path, stored, values);
     return values;
@@ -190,11 +192,13 @@ ResumeData readResumeDataOnce(const std::string& path) {
     for (const char* name : {"scene", "backend", "threads", "dt", "box"}) {
         if (detail::objectKind(f, std::string("/parameters/") + name) != H5I_DATASET) noCheckpoint(context);
     }
-    const int slot = detail::committedCheckpointSlot(context, f);
+    std::string fallback;
+    const int slot = detail::readableCheckpointSlot(context, f, fallback);
     if (slot < 0) noCheckpoint(context);
     const std::string base = detail::kCheckpointSlots[static_cast<std::size_t>(slot)];
 
     ResumeData data;
+    if (!fallback.empty()) data.warnings.push_back(fallback);
     RunParameters& p = data.parameters;
     p.scene_toml = readStringDataset(context, f, "/parameters/scene");
     p.backend = readStringDataset(context, f, "/parameters/backend");

@@ -21,7 +21,7 @@
 //                               @step int64, @time, @dt float64, @precision_bits int32
 //                               (32, 64, or 3264 for "mixed": float64 x, y, float32 the rest);
 //                               id int64[N] and x, y, dx, dy, ax, ay, radius, inv_mass float64[N]
-//                               in the engine's memory order (contiguous, allocated at creation);
+//                               in the engine's memory order (chunked with a checksum, allocated at creation);
 //                               the overlap monitor's record: @overlap_deepest, @overlap_warned
 //                               float64 (m), @overlap_deepest_step, @overlap_steps_over int64
 //   /checkpoint                 @slot int32: the committed slot; @step, @time, @dt,
@@ -78,7 +78,13 @@
 // Position and velocity values are float64, or float32 and/or shuffled + deflated as
 // RunParameters::storage says (output.precision, output.compression; docs/run.md, "Trajectory
 // size"): each chunk is written once, whole, so a filtered chunk is compressed once and never
-// reallocated. Everything else, the checkpoint above all, stays float64 and unfiltered.
+// reallocated. Everything else, the checkpoint above all, stays float64 and uncompressed.
+// Checksums (issue 18): every chunk of one frame (position, velocity, present, 3d box edges) and
+// every checkpoint array carries HDF5's Fletcher32, so a damaged one is refused (IoError naming
+// the dataset and frame) rather than read; --resume then takes the other checkpoint slot. The
+// scalar series (1024 frames a chunk, rewritten as they grow) carry none: a kill tearing such a
+// rewrite would fail the checksum of every frame the chunk already held. Files of earlier
+// versions have no checksums and read as before.
 
 #include "particles/h5md.hpp"
 
@@ -613,6 +619,13 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
                             "set the allocation time of", kCheckpointPath);
         context.checkStatus(H5Pset_fill_time(dataset_create.get(), H5D_FILL_TIME_NEVER),
                             "set the fill time of", kCheckpointPath);
+        if (count > 0) {
+            // Chunked for the checksum (a damaged slot is refused, and --resume takes the other):
+            // every chunk is rewritten in place at the same size, so nothing moves later.
+            const hsize_t chunk = std::min<hsize_t>(count, detail::kParticleChunk);
+            context.checkStatus(H5Pset_chunk(dataset_create.get(), 1, &chunk), "set the chunking of", kCheckpointPath);
+            detail::addChecksum(context, dataset_create.get(), kCheckpointPath);
+        }
         const Dataspace space = simpleSpace(context, 1, &count);
         const PropertyList slot_create = compactGroup(context, kCheckpointPath, 24);
         for (const char* slot : detail::kCheckpointSlots) {
@@ -664,7 +677,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     // rows past the frame count can point there, but cutting them must not trip over it.
     context.checkStatus(H5Fincrement_filesize(f, 0), "extend the allocated space of");
 
-    const int slot = detail::committedCheckpointSlot(context, f);
+    std::string fallback; // readResumeData() reports it; the slot is the one it read
+    const int slot = detail::readableCheckpointSlot(context, f, fallback);
     if (slot < 0) noCheckpoint(context);
     const std::string slot_path = detail::kCheckpointSlots[static_cast<std::size_t>(slot)];
     const auto checkpoint_step =

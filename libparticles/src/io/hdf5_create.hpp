@@ -93,8 +93,19 @@ inline void keepFreedHeapForDeflate() {
 #endif
 }
 
+/// Adds HDF5's Fletcher32 checksum filter (last, over what the other filters made): a reader
+/// then refuses a damaged chunk (detail::ChecksumError) instead of using it. Only for chunks
+/// written whole, once or in place at the same size: a chunk rewritten as it grows, as the
+/// scalar series' chunks of 1024 frames are, could be torn by a kill between two of its pages
+/// and would then fail for every frame it already held.
+inline void addChecksum(const Hdf5Context& context, hid_t create, const std::string& path) {
+    if (H5Zfilter_avail(H5Z_FILTER_FLETCHER32) <= 0) return; // built into every HDF5; kept safe
+    context.checkStatus(H5Pset_fletcher32(create), "set the checksum filter of", path);
+}
+
 /// An empty, extendable, chunked dataset of `rank` dimensions whose first one counts frames;
-/// `deflate`: shuffled, then deflated, chunk by chunk.
+/// `deflate`: shuffled, then deflated, chunk by chunk. Chunks of one frame (written once, whole)
+/// carry a Fletcher32 checksum (addChecksum()).
 inline Dataset createExtendable(const Hdf5Context& context, hid_t file, const std::string& path,
                          hid_t file_type, int rank, const hsize_t* frame_dims, hsize_t chunk_frames,
                          bool deflate = false) {
@@ -118,6 +129,7 @@ inline Dataset createExtendable(const Hdf5Context& context, hid_t file, const st
         context.checkStatus(H5Pset_shuffle(create.get()), "set the shuffle filter of", path);
         context.checkStatus(H5Pset_deflate(create.get(), FrameStorage::kDeflateLevel), "set the deflate filter of", path);
     }
+    if (chunk_frames == 1) addChecksum(context, create.get(), path);
     return Dataset(context.check(H5Dcreate2(file, path.c_str(), file_type, space.get(), H5P_DEFAULT,
                                             create.get(), H5P_DEFAULT),
                                  "create dataset", path));

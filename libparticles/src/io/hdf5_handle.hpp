@@ -113,6 +113,25 @@ inline std::string hdf5ErrorDescription() {
     return description;
 }
 
+/// True when HDF5's error stack holds a Fletcher32 checksum failure (a damaged chunk).
+inline bool checksumFailed() {
+    bool found = false;
+    auto walker = [](unsigned, const H5E_error2_t* error, void* out) -> herr_t {
+        if (error != nullptr && error->desc != nullptr && std::string_view(error->desc).find("Fletcher32") != std::string_view::npos)
+            *static_cast<bool*>(out) = true;
+        return 0;
+    };
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walker, &found);
+    return found;
+}
+
+/// A chunk whose data fails its Fletcher32 checksum: the file was damaged after it was written.
+/// An IoError (exit 1); the checkpoint reader catches it to fall back to the other slot.
+class ChecksumError : public IoError {
+public:
+    using IoError::IoError;
+};
+
 /// The file an operation works on, and how its failures are reported.
 class Hdf5Context {
 public:
@@ -120,9 +139,12 @@ public:
     const std::string& path() const noexcept { return m_path; }
 
     /// Throws IoError: "cannot <what> '<object>' in '<path>' (HDF5: …)", or, without an object,
-    /// "cannot <what> '<path>' (HDF5: …)".
+    /// "cannot <what> '<path>' (HDF5: …)"; ChecksumError when HDF5 found a damaged chunk.
     [[noreturn]] void fail(std::string_view what, std::string_view object = {}) const {
         const std::string detail = hdf5ErrorDescription();
+        if (checksumFailed())
+            throw ChecksumError("'" + m_path + "': " + std::string(object.empty() ? "its data" : object) +
+                                " fails its Fletcher32 checksum: the file is damaged there (HDF5: " + detail + ")");
         std::string message = "cannot ";
         message += what;
         if (object.empty()) {
@@ -520,6 +542,44 @@ inline int committedCheckpointSlot(const Hdf5Context& context, hid_t file) {
     }
     context.invalid("its checkpoint is inconsistent: no slot holds step " + std::to_string(step) +
                     " of /checkpoint@step");
+}
+
+/// The checkpoint slot to resume from: the committed one (committedCheckpointSlot()) when its
+/// arrays pass their checksums, else the other slot when it holds an earlier complete checkpoint,
+/// with `note` saying so. Reading the arrays is what checks them (files of earlier versions have
+/// no checksum: they always pass). -1 when none was committed; ChecksumError when neither slot is whole.
+inline int readableCheckpointSlot(const Hdf5Context& context, hid_t file, std::string& note) {
+    const int slot = committedCheckpointSlot(context, file);
+    if (slot < 0) return slot;
+    const auto verify = [&](int candidate) {
+        const std::string base = kCheckpointSlots[static_cast<std::size_t>(candidate)];
+        for (const char* name : kCheckpointDatasets) {
+            const std::string path = base + "/" + name;
+            const Dataset dataset(context.check(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset", path));
+            static_cast<void>(readAll<double>(context, dataset.get(), H5T_NATIVE_DOUBLE, path));
+        }
+    };
+    try {
+        verify(slot);
+        return slot;
+    } catch (const ChecksumError& damaged) {
+        const int other = 1 - slot;
+        const std::string base = kCheckpointSlots[static_cast<std::size_t>(other)];
+        const auto step = [&](const std::string& object) {
+            return readAttribute<std::int64_t>(context, file, object, "step", H5T_NATIVE_INT64);
+        };
+        // A slot never written has step -1; the other slot is older than the committed one.
+        if (!attributeExists(file, base, "step") || step(base) < 0 || step(base) >= step(kCheckpointGroup))
+            throw ChecksumError(std::string(damaged.what()) + "; the other checkpoint slot holds no earlier state");
+        try {
+            verify(other);
+        } catch (const ChecksumError& also) {
+            throw ChecksumError(std::string(damaged.what()) + "; the other checkpoint slot too: " + also.what());
+        }
+        note = std::string(damaged.what()) + "; resuming from the other checkpoint slot, step " +
+               std::to_string(step(base)) + " (the frames after it are written again)";
+        return other;
+    }
 }
 
 /// /particles/all@frames, or -1 when the file has none (another writer's file).

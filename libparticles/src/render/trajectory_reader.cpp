@@ -68,6 +68,7 @@ public:
         m_file = detail::openFile(m_context, H5F_ACC_RDONLY);
         const hid_t f = m_file.get();
         const std::string group = particleGroup(m_context, f);
+        m_group = group;
 
         // Positions: [F, N, 2].
         if (detail::objectKind(f, group + "/position") != H5I_GROUP)
@@ -189,12 +190,14 @@ private:
     }
 
     void readFrame(const Dataset& dataset, const char* name, std::int64_t frame, std::vector<double>& out) const {
-        detail::readFrameRows(m_context, dataset.get(), name, frame, m_count, m_components, out);
+        // Named in full: a damaged chunk's error says which dataset (issue 18).
+        detail::readFrameRows(m_context, dataset.get(), m_group + "/" + name + "/value", frame, m_count, m_components, out);
     }
 
     Hdf5Context m_context;
     File m_file;
     Dataset m_position, m_velocity;
+    std::string m_group; ///< the particle group, e.g. /particles/all
     std::int64_t m_frames = 0;
     bool m_frames_counted = false; ///< the file has /particles/all@frames (ours)
     std::size_t m_count = 0;

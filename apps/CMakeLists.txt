@@ -6,6 +6,7 @@ add_executable(particles
   run_command.cpp
   run_metrics.cpp
   progress_log.cpp
+  resource_limits.cpp
   info_command.cpp
   export_command.cpp
   terminal.cpp

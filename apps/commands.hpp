@@ -33,6 +33,7 @@ struct EngineArgs {
     int reorder_every = 16;
     /// --grain: scenes of fewer disks run every phase on one thread (SimulationOptions::parallel_grain).
     std::size_t grain = kParallelGrain;
+    std::string max_memory;           ///< --max-memory SIZE: refuse scenes estimated larger ("": available memory)
 };
 
 struct RunArgs {

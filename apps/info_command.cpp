@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 
 #include "commands.hpp"
+#include "resource_limits.hpp"
 #include "engine_setup.hpp"
 
 namespace particles::app {
@@ -51,6 +52,7 @@ int infoCommand(const InfoArgs& args) {
     const Scene scene = loadScene(args.scene, args.engine.sets);
     auto executor = makeExecutorFromArgs(args.engine);
     std::vector<std::string> warnings;
+    checkMemoryLimit(scene, args.engine.max_memory);
     auto sim = Simulation::create(scene, *executor, simulationOptions(args.engine), &warnings);
     printWarnings(warnings);
 

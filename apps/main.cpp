@@ -30,6 +30,8 @@ void addEngineOptions(CLI::App* cmd, EngineArgs& engine) {
     cmd->add_option("--grain", engine.grain,
                     "scenes of fewer disks run on one thread, where more are slower (0 = always --threads)")
         ->capture_default_str();
+    cmd->add_option("--max-memory", engine.max_memory,
+                    "refuse a scene whose memory estimate exceeds SIZE (512M, 4G; default: the memory available now)");
 }
 
 Subcommand addRunCommand(CLI::App& app) {

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "resource_limits.hpp"
 
 #ifdef PARTICLES_HAVE_RENDER
 
@@ -370,6 +371,7 @@ int renderCommand(const RenderArgs& args) {
     } else {
         executor = makeExecutorFromArgs(args.engine);
         std::vector<std::string> warnings;
+        checkMemoryLimit(scene, args.engine.max_memory);
         sim = Simulation::create(scene, *executor, simulationOptions(args.engine), &warnings);
         printWarnings(warnings);
         if (color_by == ColorBy::Group) groups = groupOfEachDisk(scene, sim->particleCount());

@@ -14,6 +14,7 @@
 #include "particles/trajectory_export.hpp"
 #include "particles/h5md.hpp"
 #include "progress_log.hpp"
+#include "resource_limits.hpp"
 #include "run_metrics.hpp"
 #include "sweep/final_metrics.hpp"
 #include "terminal.hpp"
@@ -147,11 +148,13 @@ int runCommand(const RunArgs& args) {
     };
     warn(resume.warnings); // a damaged checkpoint slot, and the one taken instead
     std::vector<std::string> warnings;
+    checkMemoryLimit(scene, args.engine.max_memory);
     auto sim = Simulation::create(scene, *executor, options, &warnings);
     warn(warnings);
     if (sim->relaxReport().ran && !sim->relaxReport().converged) warn({sim->relaxReport().summary()});
     // --steps wins; else time.steps, or time.duration in steps of the dt just resolved.
     const std::int64_t total_steps = args.steps ? *args.steps : scene.time.stepsFor(sim->dt());
+    checkRunLength(total_steps, args.steps ? std::string("--steps") : scene.source + ": time.steps");
     if (resuming) {
         sim->restore(resume.checkpoint);
         if (total_steps < sim->step())
@@ -159,6 +162,12 @@ int runCommand(const RunArgs& args) {
                               std::to_string(sim->step()));
     }
 
+    if (!trajectory.empty()) {
+        // The first frame, one at every multiple of output.every, and the last step's.
+        const std::int64_t every_frame = scene.output.every;
+        const std::int64_t frames = (total_steps - sim->step()) / every_frame + 1 + (total_steps % every_frame != 0);
+        checkTrajectorySpace(trajectory, frames, sim->particleCount(), frameStorage(scene.output));
+    }
     // Everything is validated: only now is the output file touched.
     std::unique_ptr<H5mdWriter> writer;
     Snapshot snapshot;

@@ -26,7 +26,7 @@ for r in $(seq "$rounds"); do
   for build in A B; do
     binary=$a; [ $build = B ] && binary=$b
     "$binary" run "$root/apps/scenes/default.toml" --backend serial --steps "$steps" --every "$every" \
-      -o "$tmp/t.h5" "$@" | awk -v build=$build '$1 == "output" { print build, $2 }' >> "$tmp/times"
+      -o "$tmp/t.h5" "$@" 2>/dev/null | awk -v build=$build '$1 == "output" { print build, $2 }' >> "$tmp/times"
   done
 done
 size=$(stat -c %s "$tmp/t.h5")

@@ -37,7 +37,8 @@ void readLength(const TableReader& in, const TableRef& t, TimeSettings& time) {
         if (steps_set) duration = nullptr; // the override wins over the file's other key
         else steps = nullptr;
     }
-    if (steps != nullptr) time.steps = in.integer(*steps, t.path("steps"), 0);
+    // At most 2^53: beyond it a step count is not exact as a double (step · dt, a frame's time).
+    if (steps != nullptr) time.steps = in.integer(*steps, t.path("steps"), 0, std::int64_t{1} << 53);
     if (duration != nullptr) time.duration = in.nonNegative(*duration, t.path("duration"));
 }
 

@@ -15,6 +15,7 @@ packages=(
   slurm-wlm munge   # the Slurm sweep test (scripts/slurm/test-local-slurm.sh) starts its own daemons
   python3-gsd       # `particles export --to gsd` writes through it (scripts/export-gsd); the interop tests read GSD with it
   lammps python3-paraview python3-mdanalysis   # the interop tests: LAMMPS, ParaView's XDMF reader, MDAnalysis open our files
+  clang-14 libclang-rt-14-dev   # the fuzz preset (tests/fuzz, scripts/fuzz.sh): libFuzzer and clang's ASan/UBSan runtimes are in libclang-rt-14-dev
 )
 
 missing=()

@@ -22,3 +22,12 @@ if [ "${PARTICLES_SKIP_SANITIZERS:-0}" != 1 ]; then
       ctest --output-on-failure -j "$(nproc)" -R Hard)
   done
 fi
+
+# Fuzzing (issue 18, docs/reliability.md): the libFuzzer targets (clang-14, ASan + UBSan) built
+# alone, each run for a fixed number of inputs from its seed corpus, after the inputs earlier runs
+# found. PARTICLES_SKIP_FUZZ=1 skips this part.
+if [ "${PARTICLES_SKIP_FUZZ:-0}" != 1 ]; then
+  (cd "$root" && cmake --preset fuzz >/dev/null)
+  cmake --build "$root/build/fuzz" -j "$(nproc)" --target fuzz_targets
+  (cd "$root/build/fuzz" && ctest --output-on-failure -j "$(nproc)" -R '^Fuzz\.')
+fi

@@ -223,3 +223,15 @@ target_link_libraries(reliability_tests PRIVATE particles::h5md GTest::gtest ${H
 target_compile_definitions(reliability_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>")
 add_dependencies(reliability_tests particles)
 gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
+
+# The fuzz targets' seed corpora and the inputs fuzz runs found (tests/fuzz/regressions/), each
+# run once through its target without libFuzzer (the `fuzz` preset mutates them: tests/fuzz/).
+include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/targets.cmake)
+foreach(target ${PARTICLES_FUZZ_TARGETS})
+  particles_fuzz_target(${target} _replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${target})
+    list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${target})
+  endif()
+  add_test(NAME FuzzReplay.${target} COMMAND fuzz_${target}_replay ${inputs})
+endforeach()

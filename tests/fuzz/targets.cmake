@@ -1,0 +1,17 @@
+# The fuzz targets' sources and libraries, shared by the libFuzzer build (tests/fuzz/CMakeLists.txt)
+# and the replay of their corpora in ordinary builds (tests/CMakeLists.txt).
+# particles_fuzz_target(NAME SUFFIX MAIN...): adds the executable fuzz_NAME${SUFFIX}.
+set(PARTICLES_FUZZ_TARGETS scene overrides frame_file)
+function(particles_fuzz_target name suffix)
+  set(dir ${PROJECT_SOURCE_DIR}/tests/fuzz)
+  add_executable(fuzz_${name}${suffix} ${dir}/fuzz_${name}.cpp ${ARGN})
+  if(name STREQUAL "overrides")
+    target_sources(fuzz_${name}${suffix} PRIVATE ${PROJECT_SOURCE_DIR}/apps/sweep/sweep_plan.cpp)
+    target_include_directories(fuzz_${name}${suffix} PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+    target_link_libraries(fuzz_${name}${suffix} PRIVATE particles::core fmt::fmt)
+  elseif(name STREQUAL "frame_file")
+    target_link_libraries(fuzz_${name}${suffix} PRIVATE particles::h5md)
+  else()
+    target_link_libraries(fuzz_${name}${suffix} PRIVATE particles::core)
+  endif()
+endfunction()

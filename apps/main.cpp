@@ -2,6 +2,7 @@
 // (docs/design.md): 0 done, 2 bad usage or scene, 3 the simulation went unstable, 1 anything else.
 
 #include <cstdio>
+#include <cstdlib>
 #include <new>
 
 #include <CLI/CLI.hpp>
@@ -104,7 +105,10 @@ int main(int argc, char** argv) {
         return 3;
     } catch (const IoError& e) {
         fmt::print(stderr, "particles: error: {}\n", e.what());
-        return 1;
+        // No exit handlers: HDF5 1.10.8's own (H5_term_library) crashes on a file whose close
+        // failed (a write error: full disk, EFBIG), turning exit 1 into a SIGSEGV (issue 18).
+        std::fflush(nullptr);
+        std::_Exit(1);
     } catch (const std::bad_alloc&) {
         fmt::print(stderr, "particles: error: out of memory\n");
         return 1;

@@ -1,5 +1,7 @@
 // `particles run`: simulate, write an H5MD trajectory, print a summary.
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -174,12 +176,22 @@ int runCommand(const RunArgs& args) {
     Checkpoint checkpoint;
     const auto start = std::chrono::steady_clock::now();
     double output_s = 0.0;
+    struct stat written {}; // the trajectory's inode: the file this run writes
     auto writeFrame = [&] {
         const auto t0 = std::chrono::steady_clock::now();
         sim->snapshot(snapshot);
         writer->writeFrame(snapshot);
         sim->checkpoint(checkpoint);
         writer->writeCheckpoint(checkpoint);
+        // A trajectory deleted (or its folder) while the run writes goes on being written to an
+        // unlinked file that nobody can open: stop instead of simulating for nothing (issue 18).
+        struct stat now {};
+        if (written.st_ino == 0) {
+            if (::stat(trajectory.c_str(), &written) != 0) written = {};
+        } else if (::stat(trajectory.c_str(), &now) != 0 || now.st_ino != written.st_ino || now.st_dev != written.st_dev) {
+            throw IoError("'" + trajectory + "' was removed or replaced while this run wrote it (step " +
+                          std::to_string(sim->step()) + "): stopping, as nothing written to it can be read");
+        }
         output_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     if (!trajectory.empty()) {

@@ -216,6 +216,7 @@ add_executable(reliability_tests
   reliability/checksum_test.cpp
   reliability/corruption_cli_test.cpp
   reliability/resource_limits_test.cpp
+  reliability/fault_injection_test.cpp
 )
 target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR}
   ${HDF5_INCLUDE_DIRS})

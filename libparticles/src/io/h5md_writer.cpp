@@ -88,7 +88,11 @@
 
 #include "particles/h5md.hpp"
 
+#include <fcntl.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <array>
 #include <cstdlib>
 #include <limits>
@@ -233,6 +237,7 @@ public:
         if (presence() && snapshot.present.size() != m_particle_count)
             m_context.invalid("a frame of a trajectory with open sides needs " + std::to_string(m_particle_count) +
                               " presence flags, got " + std::to_string(snapshot.present.size()));
+        reserveFrameSpace();
         // m_series holds seriesPaths()'s series, in its order.
         for (std::size_t s = 0; s < m_series.size(); ++s) {
             const void* value = nullptr;
@@ -346,6 +351,33 @@ private:
 
     void flush() {
         m_context.checkStatus(H5Fflush(m_file.get(), H5F_SCOPE_GLOBAL), "flush");
+    }
+
+    /// Allocates the disk blocks of the next frame before HDF5 writes any of it (issue 18). On a
+    /// full disk (ENOSPC) or past a file size limit (EFBIG, `ulimit -f`) HDF5 would fail half way
+    /// through a flush whose superblock already records the larger end of file, and every reader
+    /// would then refuse the file as truncated. Failing here, nothing of the frame is written: the
+    /// file keeps its frames and checkpoint. The reservation covers the frame's chunks (raw size,
+    /// page-padded) and 256 KiB for the index blocks and the scalar series' next chunks; HDF5
+    /// truncates the file to what it uses when it is closed.
+    void reserveFrameSpace() {
+        void* handle = nullptr;
+        {
+            const PropertyList access(m_context.check(H5Fget_access_plist(m_file.get()), "get the access properties of"));
+            if (H5Pget_driver(access.get()) != H5FD_SEC2) return;
+        }
+        haddr_t end = 0;
+        m_context.checkStatus(H5Fget_eoa(m_file.get(), &end), "get the end of allocation of");
+        m_context.checkStatus(H5Fget_vfd_handle(m_file.get(), H5P_DEFAULT, &handle), "get the file descriptor of");
+        constexpr hsize_t kPage = 4096;
+        const hsize_t components = m_series[0].frame_dims[1];
+        const hsize_t chunk = (m_particle_count * components * 8 + 4 + kPage - 1) / kPage * kPage;
+        const hsize_t bytes = 3 * chunk + (256 << 10);
+        const int error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end), static_cast<off_t>(bytes));
+        if (error == 0 || error == EOPNOTSUPP || error == EINVAL) return; // a file system without it: write as before
+        throw IoError("cannot write frame " + std::to_string(m_frames) + " to '" + m_context.path() + "': " +
+                      std::strerror(error) + " (reserving " + std::to_string(bytes >> 10) + " KiB); the file keeps its " +
+                      std::to_string(m_frames) + " frames and its checkpoint, and --resume continues it once there is room");
     }
 
     /// Grows `dataset` to m_frames + 1 rows and writes row m_frames (a frame of `frame_rank` dims).

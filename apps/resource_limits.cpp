@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -82,18 +83,28 @@ double trajectoryBytes(std::int64_t frames, std::uint64_t particles, const Frame
 }
 
 void checkTrajectorySpace(const std::string& trajectory, std::int64_t frames, std::uint64_t particles,
-                          const FrameStorage& storage) {
+                          const FrameStorage& storage, std::vector<std::string>& warnings) {
     namespace fs = std::filesystem;
     fs::path folder = fs::path(trajectory).parent_path();
     if (folder.empty()) folder = ".";
     struct statvfs space {};
     if (::statvfs(folder.c_str(), &space) != 0) return; // the writer says what is wrong with the folder
-    const double free_bytes = static_cast<double>(space.f_bavail) * static_cast<double>(space.f_frsize);
+    const double block = static_cast<double>(space.f_frsize);
+    const double free_bytes = static_cast<double>(space.f_bavail) * block;
+    const double capacity = static_cast<double>(space.f_blocks) * block;
     const double needed = trajectoryBytes(frames, particles, storage);
-    if (needed <= free_bytes) return;
-    throw ConfigError(trajectory + ": the trajectory would take about " + gib(needed) + " (" + fmt::format("{}", frames) +
-                      " frames of " + fmt::format("{}", particles) + " particles: the steps / output.every), more than the " +
-                      gib(free_bytes) + " free in " + folder.string() + "; fewer frames (--every, output.every) or another -o");
+    const std::string what = trajectory + ": the trajectory would take about " + gib(needed) + " (" +
+                             fmt::format("{}", frames) + " frames of " + fmt::format("{}", particles) +
+                             " particles: the steps / output.every), more than ";
+    // Larger than the whole file system: it can never be written. Larger than the space free now:
+    // a run stopped before (Ctrl-C, --steps as "until I stop it") may still fit, and one that
+    // fills the disk stops with its frames kept (the writer reserves each frame's space).
+    if (needed > capacity)
+        throw ConfigError(what + "the " + gib(capacity) + " of the whole file system holding " + folder.string() +
+                          "; fewer frames (--every, output.every) or another -o");
+    if (needed > free_bytes)
+        warnings.push_back(what + "the " + gib(free_bytes) + " free in " + folder.string() +
+                           ": if the disk fills, the run stops there with its frames kept (exit 1)");
 }
 
 } // namespace particles::app

@@ -1,11 +1,12 @@
 #pragma once
 // Resource limits checked before anything is allocated or written (issue 18, docs/reliability.md):
 // the engine's memory against --max-memory or the memory this machine has available, the run
-// length, and the trajectory's size against the free space of its folder. Each refusal is a
+// length, and the trajectory's size against the file system of its folder. Each refusal is a
 // ConfigError (exit 2) that names the limit and the estimate.
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "particles/h5md.hpp"
 #include "particles/scene.hpp"
@@ -34,8 +35,9 @@ void checkRunLength(std::int64_t steps, const std::string& what);
 /// upper estimate: uncompressed, each per-particle chunk padded to a 4 KiB page).
 double trajectoryBytes(std::int64_t frames, std::uint64_t particles, const FrameStorage& storage);
 
-/// Refuses a trajectory of `frames` frames that would not fit the free space of its folder.
+/// Refuses a trajectory of `frames` frames larger than the whole file system of its folder; one
+/// larger than its free space gets a warning in `warnings`.
 void checkTrajectorySpace(const std::string& trajectory, std::int64_t frames, std::uint64_t particles,
-                          const FrameStorage& storage);
+                          const FrameStorage& storage, std::vector<std::string>& warnings);
 
 } // namespace particles::app

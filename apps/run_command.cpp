@@ -168,7 +168,9 @@ int runCommand(const RunArgs& args) {
         // The first frame, one at every multiple of output.every, and the last step's.
         const std::int64_t every_frame = scene.output.every;
         const std::int64_t frames = (total_steps - sim->step()) / every_frame + 1 + (total_steps % every_frame != 0);
-        checkTrajectorySpace(trajectory, frames, sim->particleCount(), frameStorage(scene.output));
+        std::vector<std::string> space;
+        checkTrajectorySpace(trajectory, frames, sim->particleCount(), frameStorage(scene.output), space);
+        warn(space);
     }
     // Everything is validated: only now is the output file touched.
     std::unique_ptr<H5mdWriter> writer;

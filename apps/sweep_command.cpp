@@ -376,15 +376,15 @@ int sweepCommand(const SweepArgs& args) {
     const fs::path dir(args.output);
     const fs::path runs_dir = dir / "runs";
     // A folder being swept by another process is refused before it is read.
-    const bool locked = fs::is_directory(dir);
-    if (locked) lockSweepFolder(dir, p.shard.index, p.shard.count);
+    const bool lock = p.shard.count == 1, locked = lock && fs::is_directory(dir);
+    if (locked) lockSweepFolder(dir);
     const bool existing = checkFolder(args, p, dir);
     {
         std::error_code ec;
         fs::create_directories(runs_dir, ec);
         if (ec) throw IoError("cannot create '" + runs_dir.string() + "': " + ec.message());
     }
-    if (!locked) lockSweepFolder(dir, p.shard.index, p.shard.count); // a new folder: once (flock is per open file)
+    if (lock && !locked) lockSweepFolder(dir); // a new folder: once (flock is per open file)
     if (!existing) writeSweepRecord(args, p, dir);
     const std::string summary = (dir / "summary.csv").string();
 

@@ -26,7 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string shellQuote(const std::string& s) { return "'" + std::regex_replace(s, std::regex("'"), "'\\''") + "'"; }
+std::string shellQuote(const std::string& s) {
+    std::string quoted = "'";
+    for (const char c : s) quoted.append(c == '\'' ? std::string("'\\''") : std::string(1, c));
+    return quoted.append("'");
+}
 
 std::string stateHashOf(const std::string& out) {
     std::smatch match;
@@ -125,11 +129,11 @@ TEST_F(Fault, FullTmpfsKeepsTheFramesAndResumesBitForBit) {
         GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
     const std::string scene = writeScene("small.toml", smallBlocksScene(150));
     const std::string hash = reference(scene, kSteps);
-    // A trajectory larger than the free space is refused before it starts (exit 2)...
+    // A trajectory larger than the whole (small) file system is refused before it starts (exit 2)...
     const ChildResult refused = runParticles({"run", scene, "--steps", "100000", "--every", "20", "-o",
                                               mount_point + "/big.h5"}, path("big"));
     EXPECT_EQ(refused.status, 2) << refused.err;
-    EXPECT_NE(refused.err.find("free in"), std::string::npos) << refused.err;
+    EXPECT_NE(refused.err.find("of the whole file system"), std::string::npos) << refused.err;
     // ...and one that fits when it starts meets a disk that another program fills.
     const std::string file = mount_point + "/full.h5";
     const pid_t pid = startParticles({"run", scene, "--steps", std::to_string(kSteps), "--every", "20", "-o", file},
@@ -207,7 +211,7 @@ TEST_F(Fault, SecondSweepOnTheSameFolderIsRefused) {
                                          "-o", dir};
     ASSERT_EQ(runParticles(sweep, path("first")).status, 0);
     // This process holds the folder as a running sweep would.
-    const int fd = ::open((dir + "/.sweep-0-of-1.lock").c_str(), O_RDWR | O_CREAT, 0644);
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
     ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
     std::vector<std::string> resume = sweep;
     resume.push_back("--resume");

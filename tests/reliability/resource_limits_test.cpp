@@ -66,12 +66,12 @@ TEST_F(ResourceLimit, RunLengthBeyondTwoToThe53IsRefused) {
                   {"--steps: 1000000000000000000 steps, more than the limit of 2^53"});
 }
 
-TEST_F(ResourceLimit, TrajectoryLargerThanTheFreeSpaceIsRefused) {
-    // 10^9 frames of 100 disks: terabytes, more than any test machine's free space.
+TEST_F(ResourceLimit, TrajectoryLargerThanTheFileSystemIsRefused) {
+    // 10^9 frames of 100 disks: 7.8 TB, more than any test machine's whole disk.
     const std::string scene = writeScene("frames.toml", disks("100", "0.5", "[100.0, 100.0]", "dt = 1e-4\nsteps = 1000000000\n") +
                                                            "\n[output]\nevery = 1\n");
     expectRefused({"run", scene, "-o", path("out.h5")},
-                  {"out.h5: the trajectory would take about", "1000000001 frames of 100 particles", "free in"});
+                  {"out.h5: the trajectory would take about", "1000000001 frames of 100 particles", "of the whole file system"});
 }
 
 TEST_F(ResourceLimit, HugeRenderIsRefusedNamingTheLimit) {

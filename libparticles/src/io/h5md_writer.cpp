@@ -89,6 +89,7 @@
 #include "particles/h5md.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -368,12 +369,25 @@ private:
         }
         haddr_t end = 0;
         m_context.checkStatus(H5Fget_eoa(m_file.get(), &end), "get the end of allocation of");
-        m_context.checkStatus(H5Fget_vfd_handle(m_file.get(), H5P_DEFAULT, &handle), "get the file descriptor of");
         constexpr hsize_t kPage = 4096;
         const hsize_t components = m_series[0].frame_dims[1];
         const hsize_t chunk = (m_particle_count * components * 8 + 4 + kPage - 1) / kPage * kPage;
         const hsize_t bytes = 3 * chunk + (256 << 10);
-        const int error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end), static_cast<off_t>(bytes));
+        if (end + bytes <= m_reserved_end) return; // reserved by an earlier call
+        // Eight frames ahead at a time: one call per frame cost 2.3 ms a frame of 4,000 disks.
+        // Within a file size limit (ulimit -f): past it the call itself raises SIGXFSZ.
+        hsize_t ahead = 8 * bytes;
+        struct rlimit size_limit {};
+        if (::getrlimit(RLIMIT_FSIZE, &size_limit) == 0 && size_limit.rlim_cur != RLIM_INFINITY &&
+            end + ahead > size_limit.rlim_cur)
+            ahead = std::max<hsize_t>(bytes, size_limit.rlim_cur > end ? size_limit.rlim_cur - end : 0);
+        m_context.checkStatus(H5Fget_vfd_handle(m_file.get(), H5P_DEFAULT, &handle), "get the file descriptor of");
+        int error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end), static_cast<off_t>(ahead));
+        if (error == 0) m_reserved_end = end + ahead;
+        // Not eight frames' room: at least this one's.
+        if (error != 0 && (error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end),
+                                                     static_cast<off_t>(bytes))) == 0)
+            m_reserved_end = end + bytes;
         if (error == 0 || error == EOPNOTSUPP || error == EINVAL) return; // a file system without it: write as before
         throw IoError("cannot write frame " + std::to_string(m_frames) + " to '" + m_context.path() + "': " +
                       std::strerror(error) + " (reserving " + std::to_string(bytes >> 10) + " KiB); the file keeps its " +
@@ -475,6 +489,7 @@ private:
     std::int64_t m_frames = 0;
     std::vector<TimeSeries> m_series;  // seriesPaths()'s: position, velocity, observables[, present, outflow]
     int m_slot = -1;                   // the committed checkpoint slot, -1 before the first
+    haddr_t m_reserved_end = 0;        // the file's blocks are allocated up to here (reserveFrameSpace)
     std::optional<ThreeDLayout> m_three_d; // output.h5md_layout = "3d"
 };
 

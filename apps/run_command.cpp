@@ -1,5 +1,7 @@
 // `particles run`: simulate, write an H5MD trajectory, print a summary.
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,7 @@
 #include "particles/trajectory_export.hpp"
 #include "particles/h5md.hpp"
 #include "progress_log.hpp"
+#include "resource_limits.hpp"
 #include "run_metrics.hpp"
 #include "sweep/final_metrics.hpp"
 #include "terminal.hpp"
@@ -148,12 +151,15 @@ int runCommand(const RunArgs& args) {
         printWarnings(warnings);
         metrics.warnings.insert(metrics.warnings.end(), warnings.begin(), warnings.end());
     };
+    warn(resume.warnings); // a damaged checkpoint slot, and the one taken instead
     std::vector<std::string> warnings;
+    checkMemoryLimit(scene, args.engine.max_memory);
     auto sim = Simulation::create(scene, *executor, options, &warnings);
     warn(warnings);
     if (sim->relaxReport().ran && !sim->relaxReport().converged) warn({sim->relaxReport().summary()});
     // --steps wins; else time.steps, or time.duration in steps of the dt just resolved.
     const std::int64_t total_steps = args.steps ? *args.steps : scene.time.stepsFor(sim->dt());
+    checkRunLength(total_steps, args.steps ? std::string("--steps") : scene.source + ": time.steps");
     if (resuming) {
         sim->restore(resume.checkpoint);
         if (total_steps < sim->step())
@@ -161,18 +167,36 @@ int runCommand(const RunArgs& args) {
                               std::to_string(sim->step()));
     }
 
+    if (!trajectory.empty()) {
+        // The first frame, one at every multiple of output.every, and the last step's.
+        const std::int64_t every_frame = scene.output.every;
+        const std::int64_t frames = (total_steps - sim->step()) / every_frame + 1 + (total_steps % every_frame != 0);
+        std::vector<std::string> space;
+        checkTrajectorySpace(trajectory, frames, sim->particleCount(), frameStorage(scene.output), space);
+        warn(space);
+    }
     // Everything is validated: only now is the output file touched.
     std::unique_ptr<H5mdWriter> writer;
     Snapshot snapshot;
     Checkpoint checkpoint;
     const auto start = std::chrono::steady_clock::now();
     double output_s = 0.0;
+    struct stat written {}; // the trajectory's inode: the file this run writes
     auto writeFrame = [&] {
         const auto t0 = std::chrono::steady_clock::now();
         sim->snapshot(snapshot);
         writer->writeFrame(snapshot);
         sim->checkpoint(checkpoint);
         writer->writeCheckpoint(checkpoint);
+        // A trajectory deleted (or its folder) while the run writes goes on being written to an
+        // unlinked file that nobody can open: stop instead of simulating for nothing (issue 18).
+        struct stat now {};
+        if (written.st_ino == 0) {
+            if (::stat(trajectory.c_str(), &written) != 0) written = {};
+        } else if (::stat(trajectory.c_str(), &now) != 0 || now.st_ino != written.st_ino || now.st_dev != written.st_dev) {
+            throw IoError("'" + trajectory + "' was removed or replaced while this run wrote it (step " +
+                          std::to_string(sim->step()) + "): stopping, as nothing written to it can be read");
+        }
         output_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     if (!trajectory.empty()) {

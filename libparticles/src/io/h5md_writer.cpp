@@ -21,7 +21,7 @@
 //                               @step int64, @time, @dt float64, @precision_bits int32
 //                               (32, 64, or 3264 for "mixed": float64 x, y, float32 the rest);
 //                               id int64[N] and x, y, dx, dy, ax, ay, radius, inv_mass float64[N]
-//                               in the engine's memory order (contiguous, allocated at creation);
+//                               in the engine's memory order (chunked with a checksum, allocated at creation);
 //                               the overlap monitor's record: @overlap_deepest, @overlap_warned
 //                               float64 (m), @overlap_deepest_step, @overlap_steps_over int64
 //   /checkpoint                 @slot int32: the committed slot; @step, @time, @dt,
@@ -78,11 +78,22 @@
 // Position and velocity values are float64, or float32 and/or shuffled + deflated as
 // RunParameters::storage says (output.precision, output.compression; docs/run.md, "Trajectory
 // size"): each chunk is written once, whole, so a filtered chunk is compressed once and never
-// reallocated. Everything else, the checkpoint above all, stays float64 and unfiltered.
+// reallocated. Everything else, the checkpoint above all, stays float64 and uncompressed.
+// Checksums (issue 18): every chunk of one frame (position, velocity, present, 3d box edges) and
+// every checkpoint array carries HDF5's Fletcher32, so a damaged one is refused (IoError naming
+// the dataset and frame) rather than read; --resume then takes the other checkpoint slot. The
+// scalar series (1024 frames a chunk, rewritten as they grow) carry none: a kill tearing such a
+// rewrite would fail the checksum of every frame the chunk already held. Files of earlier
+// versions have no checksums and read as before.
 
 #include "particles/h5md.hpp"
 
+#include <fcntl.h>
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <array>
 #include <cstdlib>
 #include <limits>
@@ -227,6 +238,7 @@ public:
         if (presence() && snapshot.present.size() != m_particle_count)
             m_context.invalid("a frame of a trajectory with open sides needs " + std::to_string(m_particle_count) +
                               " presence flags, got " + std::to_string(snapshot.present.size()));
+        reserveFrameSpace();
         // m_series holds seriesPaths()'s series, in its order.
         for (std::size_t s = 0; s < m_series.size(); ++s) {
             const void* value = nullptr;
@@ -342,6 +354,46 @@ private:
         m_context.checkStatus(H5Fflush(m_file.get(), H5F_SCOPE_GLOBAL), "flush");
     }
 
+    /// Allocates the disk blocks of the next frame before HDF5 writes any of it (issue 18). On a
+    /// full disk (ENOSPC) or past a file size limit (EFBIG, `ulimit -f`) HDF5 would fail half way
+    /// through a flush whose superblock already records the larger end of file, and every reader
+    /// would then refuse the file as truncated. Failing here, nothing of the frame is written: the
+    /// file keeps its frames and checkpoint. The reservation covers the frame's chunks (raw size,
+    /// page-padded) and 256 KiB for the index blocks and the scalar series' next chunks; HDF5
+    /// truncates the file to what it uses when it is closed.
+    void reserveFrameSpace() {
+        void* handle = nullptr;
+        {
+            const PropertyList access(m_context.check(H5Fget_access_plist(m_file.get()), "get the access properties of"));
+            if (H5Pget_driver(access.get()) != H5FD_SEC2) return;
+        }
+        haddr_t end = 0;
+        m_context.checkStatus(H5Fget_eoa(m_file.get(), &end), "get the end of allocation of");
+        constexpr hsize_t kPage = 4096;
+        const hsize_t components = m_series[0].frame_dims[1];
+        const hsize_t chunk = (m_particle_count * components * 8 + 4 + kPage - 1) / kPage * kPage;
+        const hsize_t bytes = 3 * chunk + (256 << 10);
+        if (end + bytes <= m_reserved_end) return; // reserved by an earlier call
+        // Eight frames ahead at a time: one call per frame cost 2.3 ms a frame of 4,000 disks.
+        // Within a file size limit (ulimit -f): past it the call itself raises SIGXFSZ.
+        hsize_t ahead = 8 * bytes;
+        struct rlimit size_limit {};
+        if (::getrlimit(RLIMIT_FSIZE, &size_limit) == 0 && size_limit.rlim_cur != RLIM_INFINITY &&
+            end + ahead > size_limit.rlim_cur)
+            ahead = std::max<hsize_t>(bytes, size_limit.rlim_cur > end ? size_limit.rlim_cur - end : 0);
+        m_context.checkStatus(H5Fget_vfd_handle(m_file.get(), H5P_DEFAULT, &handle), "get the file descriptor of");
+        int error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end), static_cast<off_t>(ahead));
+        if (error == 0) m_reserved_end = end + ahead;
+        // Not eight frames' room: at least this one's.
+        if (error != 0 && (error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end),
+                                                     static_cast<off_t>(bytes))) == 0)
+            m_reserved_end = end + bytes;
+        if (error == 0 || error == EOPNOTSUPP || error == EINVAL) return; // a file system without it: write as before
+        throw IoError("cannot write frame " + std::to_string(m_frames) + " to '" + m_context.path() + "': " +
+                      std::strerror(error) + " (reserving " + std::to_string(bytes >> 10) + " KiB); the file keeps its " +
+                      std::to_string(m_frames) + " frames and its checkpoint, and --resume continues it once there is room");
+    }
+
     /// Grows `dataset` to m_frames + 1 rows and writes row m_frames (a frame of `frame_rank` dims).
     void appendRow(hid_t dataset, const std::string& name, int frame_rank,
                    const std::array<hsize_t, 2>& frame_dims, hid_t memory_type, const void* data) {
@@ -440,6 +492,7 @@ private:
     std::int64_t m_frames = 0;
     std::vector<TimeSeries> m_series;  // seriesPaths()'s: position, velocity, observables[, present, outflow]
     int m_slot = -1;                   // the committed checkpoint slot, -1 before the first
+    haddr_t m_reserved_end = 0;        // the file's blocks are allocated up to here (reserveFrameSpace)
     std::optional<ThreeDLayout> m_three_d; // output.h5md_layout = "3d"
 };
 
@@ -616,6 +669,13 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
                             "set the allocation time of", kCheckpointPath);
         context.checkStatus(H5Pset_fill_time(dataset_create.get(), H5D_FILL_TIME_NEVER),
                             "set the fill time of", kCheckpointPath);
+        if (count > 0) {
+            // Chunked for the checksum (a damaged slot is refused, and --resume takes the other):
+            // every chunk is rewritten in place at the same size, so nothing moves later.
+            const hsize_t chunk = std::min<hsize_t>(count, detail::kParticleChunk);
+            context.checkStatus(H5Pset_chunk(dataset_create.get(), 1, &chunk), "set the chunking of", kCheckpointPath);
+            detail::addChecksum(context, dataset_create.get(), kCheckpointPath);
+        }
         const Dataspace space = simpleSpace(context, 1, &count);
         const PropertyList slot_create = compactGroup(context, kCheckpointPath, 24);
         for (const char* slot : detail::kCheckpointSlots) {
@@ -667,7 +727,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     // rows past the frame count can point there, but cutting them must not trip over it.
     context.checkStatus(H5Fincrement_filesize(f, 0), "extend the allocated space of");
 
-    const int slot = detail::committedCheckpointSlot(context, f);
+    std::string fallback; // readResumeData() reports it; the slot is the one it read
+    const int slot = detail::readableCheckpointSlot(context, f, fallback);
     if (slot < 0) noCheckpoint(context);
     const std::string slot_path = detail::kCheckpointSlots[static_cast<std::size_t>(slot)];
     const auto checkpoint_step =

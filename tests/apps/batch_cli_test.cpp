@@ -169,8 +169,9 @@ TEST_F(BatchCli, ProgressLinesWhenStderrIsNotATerminalAndNoneWithQuiet) {
     r = particles("run scene.toml --progress-every 25% -q");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(countOf(r.err, "progress:"), 0) << r.err;
-    // By wall time: a run of about two seconds, a line every 0.2 s.
-    r = particles("run '" + kSourceDir + "/apps/scenes/default.toml' --steps 8000 --threads 2 --progress-every 0.2s");
+    // By wall time: a run of about two seconds (the pile forming: its first steps of free fall
+    // are fast with the neighbour list), a line every 0.2 s.
+    r = particles("run '" + kSourceDir + "/apps/scenes/default.toml' --steps 30000 --threads 2 --progress-every 0.2s");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_GE(countOf(r.err, "progress:"), 3) << r.err;
     r = particles("run scene.toml --progress-every 10");

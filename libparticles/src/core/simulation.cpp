@@ -231,6 +231,7 @@ public:
                         (kMixed ? m_alt_pos.capacity() * sizeof(Pos) : 0) +
                         m_alt_index.capacity() * sizeof(std::uint32_t);
         if (!m_has_accel) b -= 2 * m_store.size() * sizeof(Real);
+        for (const auto& e : m_effects) b += e->bytes();
         return b;
     }
 

@@ -13,6 +13,8 @@
 // core/pipeline.hpp.
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,10 +42,14 @@ public:
 
     /// Per disk: the grid's item, cell and bucket tables, its reorder buffer and about one cell
     /// start per disk; under mixed precision the positions' own reorder buffer; with the list,
-    /// its offset and about kPlannedEntries entries.
+    /// its two row tables, about kPlannedEntries entries (partner and pair) and half as many
+    /// pairs (their forces).
     static std::size_t bytesPerParticle(std::size_t real, std::size_t pos, bool listed) {
-        return 4 * 4 + real + (pos != real ? pos : 0) + (listed ? 4 * (1 + kPlannedEntries) : 0);
+        const std::size_t list = 2 * 4 + kPlannedEntries * 2 * 4 + (kPlannedEntries * 2 * real + 1) / 2;
+        return 4 * 4 + real + (pos != real ? pos : 0) + (listed ? list : 0);
     }
+
+    std::size_t bytes() const override { return (m_pair_fx.capacity() + m_pair_fy.capacity()) * sizeof(Real); }
 
     const char* name() const override { return "contacts"; }
     std::string describe(const HashGrid* grid) const override {
@@ -186,35 +192,81 @@ public:
     }
 
 private:
-    /// The listed force pass: one task per chunk of slots, each disk's sum in registers.
+    /// The listed force passes, each one task per chunk of slots: (1) every pair once, by its
+    /// owner (the lower id), into the pair buffers; (2) each disk sums its row in partner-id order
+    /// through NeighbourList::pairOf(): the owner adds the pair's f·n, the partner its negative,
+    /// bit for bit what the partner would compute itself (x_i − x_j = −(x_j − x_i), and the rest
+    /// follows), so the sum is that of each disk evaluating its own row, at half the square roots.
     void applyListed(EffectContext<Real, Pos>& ctx, const NeighbourList& list) {
         auto& p = ctx.store;
-        Real* ax = p.ax.data();
-        Real* ay = p.ay.data();
         const Real* vx = ctx.velocity.x;
         const Real* vy = ctx.velocity.y;
         const Real scale = ctx.velocity.scale;
-        const Real* inv_mass = p.inv_mass.data();
         const std::size_t n = p.size();
         const int chunks = std::max(1, chunkCount(n));
+        const std::uint32_t* offset = list.offsets();
+        const std::uint32_t* partner = list.partners();
+        const std::uint32_t* pair_begin = list.pairBegin();
         m_deepest.resize(static_cast<std::size_t>(chunks));
+        m_pair_fx.resize(list.pairs());
+        m_pair_fy.resize(list.pairs());
+        // Restrict: the pair buffers alias none of the state, so its loads stay in registers.
+        Real* __restrict pfx = m_pair_fx.data();
+        Real* __restrict pfy = m_pair_fy.data();
+        const Pos* __restrict x = p.x.data();
+        const Pos* __restrict y = p.y.data();
+        const Real* __restrict radius = p.radius.data();
+        const std::uint32_t* __restrict ids = p.id.data();
         ctx.executor.parallelFor(chunks, [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             Real best_delta = Real(0);
             for (std::size_t i = begin; i < end; ++i) {
-                const Real vxi = vx[i], vyi = vy[i];
-                Real fx = Real(0), fy = Real(0);
-                forEachListedContact(list, i, p, [&](std::uint32_t j, const ContactGeometry<Real>& g) {
+                const Pos xi = x[i], yi = y[i];
+                const Real ri = radius[i], vxi = vx[i], vyi = vy[i];
+                const std::uint32_t q0 = pair_begin[i], q1 = pair_begin[i + 1];
+                const std::uint32_t k0 = offset[i + 1] - (q1 - q0); // the row's owned tail
+                for (std::uint32_t q = q0; q < q1; ++q) {
+                    const std::uint32_t j = partner[k0 + (q - q0)];
+                    const Real rx = static_cast<Real>(x[j] - xi), ry = static_cast<Real>(y[j] - yi);
+                    const Real d2 = rx * rx + ry * ry;
+                    const Real S = ri + radius[j];
+                    // A pair that does not touch is marked by a NaN force, which the sum skips.
+                    if (!(d2 < S * S)) {
+                        pfx[q] = std::numeric_limits<Real>::quiet_NaN();
+                        continue;
+                    }
+                    const ContactGeometry<Real> g = contactGeometry<Mode>(rx, ry, d2, S, ids[i], ids[j]);
                     const Real v_normal = ((vx[j] - vxi) * g.nx + (vy[j] - vyi) * g.ny) * scale;
                     const Real f = m_law.force(g.delta, v_normal);
-                    fx += f * g.nx;
-                    fy += f * g.ny;
+                    pfx[q] = f * g.nx;
+                    pfy[q] = f * g.ny;
                     best_delta = std::max(best_delta, g.delta);
-                });
+                }
+            }
+            m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(best_delta), chunk};
+        });
+        // depends on: every pair's force from the pass above (a disk's partners are in any chunk)
+        Real* __restrict ax = p.ax.data();
+        Real* __restrict ay = p.ay.data();
+        const Real* __restrict inv_mass = p.inv_mass.data();
+        const std::uint32_t* __restrict pair_of = list.pairOf();
+        ctx.executor.parallelFor(chunks, [&](int chunk) {
+            const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            for (std::size_t i = begin; i < end; ++i) {
+                const std::uint32_t k1 = offset[i + 1];
+                const std::uint32_t owned_from = k1 - (pair_begin[i + 1] - pair_begin[i]);
+                Real fx = Real(0), fy = Real(0);
+                for (std::uint32_t k = offset[i]; k < k1; ++k) {
+                    const std::uint32_t q = pair_of[k];
+                    const Real qx = pfx[q];
+                    if (std::isnan(qx)) continue; // not touching: skipped, never added as zero
+                    const Real qy = pfy[q];
+                    fx += k >= owned_from ? qx : -qx;
+                    fy += k >= owned_from ? qy : -qy;
+                }
                 ax[i] -= fx * inv_mass[i];
                 ay[i] -= fy * inv_mass[i];
             }
-            m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(best_delta), chunk};
         });
     }
 
@@ -223,6 +275,7 @@ private:
     SpringDamper<Real> m_law;
     bool m_listed;
     std::vector<TaskOverlap> m_deepest; // per stripe, or per chunk when listed
+    std::vector<Real> m_pair_fx, m_pair_fy; // listed: each pair's f·n from owner to partner; NaN: not touching
 };
 
 } // namespace particles::detail

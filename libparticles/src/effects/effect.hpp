@@ -139,6 +139,9 @@ public:
     /// H2): contacts 6k (six neighbours in a dense packing), a wall k; 0 = not relaxed.
     virtual double relaxStiffness() const { return 0.0; }
 
+    /// Memory the effect holds for its passes (unit: bytes), for Simulation::memoryBytes().
+    virtual std::size_t bytes() const { return 0; }
+
     /// The deepest overlap of the last apply() and the task that saw it; resets the record.
     virtual TaskOverlap takeDeepest() { return {}; }
     /// Names what overlaps in o for the warning: "particles 3 and 7", "particle 3 and a wall".

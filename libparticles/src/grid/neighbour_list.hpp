@@ -8,7 +8,8 @@
 // in registers and writes only its own slot — no colours, no barrier between them — and sums it
 // in a fixed order, its partners sorted by id. That order depends on the physics alone: not on
 // the skin, the cell size, the rebuild or reorder cadence or the thread count (docs/design.md,
-// "Neighbour lists"). The price: each touching pair is evaluated twice, once from each side.
+// "Neighbour lists"). Each pair is evaluated once all the same: numbered under its owner (the
+// lower id), its force goes to a per-pair buffer that both rows read (pairBegin(), pairOf()).
 //
 // Layout: compressed rows. partners[offset[i] … offset[i+1]) are the slots of i's candidates.
 // Slots, not ids: the list is valid until the arrays are permuted or compacted, and the engine
@@ -37,10 +38,18 @@ public:
 
     const std::uint32_t* offsets() const { return m_offset.data(); }
     const std::uint32_t* partners() const { return m_partner.data(); }
+    /// pairBegin()[i] … pairBegin()[i+1]: the pairs slot i owns (partners of higher id), its
+    /// row's last entries in order.
+    const std::uint32_t* pairBegin() const { return m_pair_begin.data(); }
+    /// The pair of each entry of every row.
+    const std::uint32_t* pairOf() const { return m_pair_of.data(); }
     /// Entries over all rows: twice the candidate pairs.
     std::size_t entries() const { return m_partner.size(); }
+    std::size_t pairs() const { return m_pair_begin.empty() ? 0 : m_pair_begin.back(); }
     std::size_t bytes() const {
-        return (m_offset.capacity() + m_partner.capacity() + m_chunk_base.capacity()) * sizeof(std::uint32_t);
+        return (m_offset.capacity() + m_partner.capacity() + m_chunk_base.capacity() + m_pair_begin.capacity() +
+                m_pair_of.capacity()) *
+               sizeof(std::uint32_t);
     }
 
 private:
@@ -52,6 +61,8 @@ private:
     std::vector<std::uint32_t> m_offset;     // n + 1
     std::vector<std::uint32_t> m_partner;    // entries()
     std::vector<std::uint32_t> m_chunk_base; // chunks + 1
+    std::vector<std::uint32_t> m_pair_begin; // n + 1
+    std::vector<std::uint32_t> m_pair_of;    // entries()
 };
 
 template <class Real, class Pos, class Visit>
@@ -85,6 +96,7 @@ void NeighbourList::build(const HashGrid& grid, const Pos* x, const Pos* y, cons
     const int chunks = std::max(1, chunkCount(n));
     m_offset.resize(n + 1);
     m_chunk_base.resize(static_cast<std::size_t>(chunks) + 1);
+    m_pair_begin.resize(n + 1);
     auto range = [n](int chunk) {
         const std::size_t begin = chunk * kChunkSize;
         return std::pair<std::size_t, std::size_t>{begin, std::min(n, begin + kChunkSize)};
@@ -125,6 +137,33 @@ void NeighbourList::build(const HashGrid& grid, const Pos* x, const Pos* y, cons
                 for (; w > 0 && id[row[w - 1]] > id[j]; --w) row[w] = row[w - 1];
                 row[w] = j;
             });
+            std::uint32_t owned = 0; // the row's tail of partners of higher id
+            for (std::uint32_t e = k; e > 0 && id[row[e - 1]] > id[i]; --e) ++owned;
+            m_pair_begin[i + 1] = owned;
+        }
+    });
+    // (4) the pairs, numbered in the owners' row order (a serial scan: one add per disk), then
+    // each entry's pair: the partner's, found in its owned tail (sorted by id), when it owns it
+    m_pair_begin[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) m_pair_begin[i + 1] += m_pair_begin[i];
+    m_pair_of.resize(m_partner.size());
+    executor.parallelFor(chunks, [&](int chunk) {
+        const auto [begin, end] = range(chunk);
+        for (std::size_t i = begin; i < end; ++i) {
+            const std::uint32_t k1 = m_offset[i + 1];
+            const std::uint32_t owned_from = k1 - (m_pair_begin[i + 1] - m_pair_begin[i]);
+            for (std::uint32_t k = m_offset[i]; k < k1; ++k) {
+                if (k >= owned_from) {
+                    m_pair_of[k] = m_pair_begin[i] + (k - owned_from);
+                    continue;
+                }
+                const std::uint32_t j = m_partner[k];
+                const std::uint32_t j_owned = m_pair_begin[j + 1] - m_pair_begin[j];
+                const std::uint32_t* tail = m_partner.data() + m_offset[j + 1] - j_owned;
+                const std::uint32_t* at = std::lower_bound(tail, tail + j_owned, id[i],
+                                                           [&](std::uint32_t slot, std::uint32_t v) { return id[slot] < v; });
+                m_pair_of[k] = m_pair_begin[j] + static_cast<std::uint32_t>(at - tail);
+            }
         }
     });
 }

@@ -2,13 +2,17 @@
 # State hashes of the benchmark scenes, the determinism scene and every numerics variant, on
 # every backend and thread count: the record that a refactoring changed no bit.
 #
-#   perf/hash_matrix.sh BUILD_DIR > hashes.txt     (then diff two such files)
+#   perf/hash_matrix.sh BUILD_DIR [--set K=V]… > hashes.txt     (then diff two such files)
 #
+# --set applies to every run after its own settings, e.g. contacts.neighbour_list=false (the
+# grid's pairs every step: the hashes from before the neighbour list).
 # Each line: scene, variant, backend, threads, particles, state hash (FNV-1a of positions and
 # velocities after the steps, particles_bench's column). Timings are dropped: only bits count.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "$1" && pwd)
+shift
+extra=("$@")
 bench=$build/perf/particles_bench
 scenes=$root/perf/scenes
 tmp=$(mktemp -d)
@@ -20,7 +24,7 @@ run() { # scene variant steps backends threads [--set ...]; serial runs at 1 thr
   shift 5
   for backend in ${backends//,/ }; do
     "$bench" --scene "$scene" --backend "$backend" --threads "$([ "$backend" = serial ] && echo 1 || echo "$threads")" \
-      --steps "$steps" --repeats 1 --warmup 0 "$@" |
+      --steps "$steps" --repeats 1 --warmup 0 "$@" "${extra[@]}" |
       awk -v s="$(basename "$scene" .toml)" -v v="$variant" 'NR > 1 && $1 != "triad" { print s, v, $1, $2, $3, $NF }'
   done
 }

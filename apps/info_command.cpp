@@ -93,7 +93,9 @@ int infoCommand(const InfoArgs& args) {
                           grid.cells_y, grid.cell_size));
         print(fmt::format("  neighbour list: skin {:.6g} m ({}), {} entries ({:.2f} per disk); rebuilt when a disk may have "
                           "moved skin/2\n",
-                          grid.skin, scene.contacts.skin_auto ? "auto: 0.1 of the largest diameter" : "contacts.skin",
+                          grid.skin,
+                          scene.contacts.skin_auto ? fmt::format("auto: {:g} of the largest diameter", kAutoSkinDiameters)
+                                                   : std::string("contacts.skin"),
                           grid.list_entries, per_disk));
     } else if (grid.stripes > 0) {
         print(fmt::format("\n# grid\n  {} x {} cells of {:.6g}; {} stripes of {} columns along {} ({} per colour)\n", grid.cells_x,

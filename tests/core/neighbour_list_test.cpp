@@ -216,7 +216,7 @@ stiffness = 1e5
     const auto grid = w->gridInfo();
     EXPECT_TRUE(grid.neighbour_list);
     EXPECT_EQ(grid.rebuilds, 1);
-    EXPECT_NEAR(grid.skin, 0.1, 1e-12); // auto: 0.1 of the largest diameter
+    EXPECT_NEAR(grid.skin, 0.15, 1e-12); // auto: 0.15 of the largest diameter
     // A hex lattice of touching disks: six neighbours inside, fewer at the rim.
     EXPECT_GT(grid.list_entries, 5u * 400u);
     EXPECT_LE(grid.list_entries, 6u * 400u);

@@ -578,9 +578,9 @@ TEST(ScaleWeak, GrowsCountAndAreaAlongTheLongerAxis) {
     EXPECT_EQ(weakAxis(base), 0);
     auto base_executor = makeExecutor("serial", 1);
     const int base_stripes = Simulation::create(base, *base_executor, {})->gridInfo().stripes;
-    // 45 columns of just over 0.88 (2·0.4 plus the neighbour list's skin, 0.1 of a diameter;
-    // 40 / 0.88 rounds down), the last stripe 3 wide.
-    EXPECT_EQ(base_stripes, 22);
+    // 43 columns of just over 0.92 (2·0.4 plus the neighbour list's skin, 0.15 of a diameter;
+    // 40 / 0.92 rounds down), the last stripe 3 wide.
+    EXPECT_EQ(base_stripes, 21);
     for (int p : {1, 2, 3, 8}) {
         const Scene grown = growScene(base, p);
         EXPECT_DOUBLE_EQ(grown.world_size[0], 40.0 * p);

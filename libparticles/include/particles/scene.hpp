@@ -99,7 +99,7 @@ struct ContactSettings {
 
 /// The automatic skin as a fraction of the largest disk diameter (docs/performance.md,
 /// "Neighbour lists": the measured choice).
-inline constexpr double kAutoSkinDiameters = 0.1;
+inline constexpr double kAutoSkinDiameters = 0.15;
 
 /// The world's edges as spring-dashpot contacts with infinite mass.
 struct WallSettings {

@@ -4,13 +4,17 @@
 // where disks move fast.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "grid/hash_grid.hpp"
+#include "grid/neighbour_list.hpp"
 #include "support/world_fixture.hpp"
 
 namespace particles::test {
@@ -48,6 +52,59 @@ std::uint64_t hashAfter(const std::string& toml, const BackendConfig& config, st
     Snapshot s;
     w->snapshot(s);
     return stateHash(s);
+}
+
+/// The list itself against a brute force over every pair: each row holds exactly the disks within
+/// (r_i + r_j) + skin, sorted by id; j lists i exactly when i lists j; both entries of a pair name
+/// the same pair, numbered once. Random disks of mixed radii, so some pairs sit near the cut-off.
+TEST(NeighbourList, RowsAreTheBruteForceSetsSymmetricWithOnePairEach) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> pos(0.0f, 60.0f), rad(0.3f, 0.7f);
+    const std::size_t n = 5000;
+    std::vector<float> x(n), y(n), r(n);
+    std::vector<std::uint32_t> id(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        x[i] = pos(rng);
+        y[i] = pos(rng);
+        r[i] = rad(rng);
+        id[i] = static_cast<std::uint32_t>((i * 7919) % n); // ids not in slot order
+    }
+    const float skin = 0.13f;
+    auto executor = makeExecutor("serial", 1);
+    detail::HashGrid grid;
+    grid.configure(60.0, 60.0, (2.0 * 0.7 + skin) * (1.0 + 1e-6), 4 * n);
+    grid.build(x.data(), y.data(), n, *executor);
+    detail::NeighbourList list;
+    list.build(grid, x.data(), y.data(), r.data(), id.data(), n, skin, *executor);
+    const std::uint32_t* off = list.offsets();
+    const std::uint32_t* partner = list.partners();
+    ASSERT_EQ(list.entries() % 2, 0u);
+    EXPECT_EQ(list.pairs(), list.entries() / 2);
+    EXPECT_GT(list.entries(), 4 * n);
+    auto entryOf = [&](std::uint32_t i, std::uint32_t j) -> std::int64_t {
+        for (std::uint32_t k = off[i]; k < off[i + 1]; ++k)
+            if (partner[k] == j) return k;
+        return -1;
+    };
+    for (std::uint32_t i = 0; i < n; ++i) {
+        std::vector<std::uint32_t> brute;
+        for (std::uint32_t j = 0; j < n; ++j) {
+            if (j == i) continue;
+            const float rx = x[j] - x[i], ry = y[j] - y[i];
+            const float cut = (r[i] + r[j]) + skin;
+            if (rx * rx + ry * ry < cut * cut) brute.push_back(j);
+        }
+        std::vector<std::uint32_t> row(partner + off[i], partner + off[i + 1]);
+        ASSERT_TRUE(std::is_sorted(row.begin(), row.end(), [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; }));
+        std::sort(row.begin(), row.end());
+        ASSERT_EQ(row, brute) << "slot " << i;
+        for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+            const std::int64_t back = entryOf(partner[k], i);
+            ASSERT_GE(back, 0);
+            EXPECT_EQ(list.pairOf()[k], list.pairOf()[back]);
+            EXPECT_LT(list.pairOf()[k], list.pairs());
+        }
+    }
 }
 
 TEST(NeighbourList, ResultsDoNotDependOnSkinReorderCadenceBackendOrThreads) {

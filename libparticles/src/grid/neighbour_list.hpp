@@ -16,8 +16,9 @@
 // rebuilds it after either.
 //
 // Build, deterministic and parallel over the fixed chunks of slots: (1) count each disk's
-// candidates, (2) a scan of the counts (per chunk in parallel, then over chunks), (3) fill, and
-// sort each row by partner id.
+// candidates, (2) a scan of the counts (per chunk in parallel, then over chunks), (3) fill, sort
+// each row by partner id and count its owned tail, (4) number the pairs (a scan over the disks)
+// and find each entry's pair (in the owner's tail, by binary search on the ids).
 
 #include <algorithm>
 #include <cstdint>
@@ -25,6 +26,11 @@
 
 #include "grid/hash_grid.hpp"
 #include "particles/executor.hpp"
+
+#ifdef PARTICLES_VALIDATE
+#include <cstdio>
+#include <cstdlib>
+#endif
 
 namespace particles::detail {
 
@@ -74,7 +80,7 @@ void NeighbourList::forEachCandidate(const HashGrid& grid, std::size_t i, const 
     const std::uint32_t c = grid.cellOfSlot(i);
     const int cu = static_cast<int>(c / static_cast<std::uint32_t>(nv)), cv = static_cast<int>(c % static_cast<std::uint32_t>(nv));
     const Pos xi = x[i], yi = y[i];
-    const Real ri = radius[i] + skin;
+    const Real ri = radius[i];
     const int v0 = std::max(cv - 1, 0), v1 = std::min(cv + 1, nv - 1);
     for (int u = std::max(cu - 1, 0); u <= std::min(cu + 1, nu - 1); ++u) {
         // Cells (u, v0 … v1) are one contiguous range of items.
@@ -84,7 +90,9 @@ void NeighbourList::forEachCandidate(const HashGrid& grid, std::size_t i, const 
             const std::uint32_t j = items[b];
             if (j == i) continue;
             const Real rx = static_cast<Real>(x[j] - xi), ry = static_cast<Real>(y[j] - yi);
-            const Real cut = ri + radius[j];
+            // (r_i + r_j) + skin, symmetric in i and j to the last bit (x_i − x_j is −(x_j − x_i)
+            // exactly too): j lists i exactly when i lists j, which pairOf() relies on.
+            const Real cut = (ri + radius[j]) + skin;
             if (rx * rx + ry * ry < cut * cut) visit(j);
         }
     }
@@ -162,6 +170,12 @@ void NeighbourList::build(const HashGrid& grid, const Pos* x, const Pos* y, cons
                 const std::uint32_t* tail = m_partner.data() + m_offset[j + 1] - j_owned;
                 const std::uint32_t* at = std::lower_bound(tail, tail + j_owned, id[i],
                                                            [&](std::uint32_t slot, std::uint32_t v) { return id[slot] < v; });
+#ifdef PARTICLES_VALIDATE
+                if (at == tail + j_owned || *at != i) {
+                    std::fprintf(stderr, "PARTICLES_VALIDATE: slot %zu is in the row of %u but not the other way\n", i, j);
+                    std::abort();
+                }
+#endif
                 m_pair_of[k] = m_pair_begin[j] + static_cast<std::uint32_t>(at - tail);
             }
         }

@@ -72,22 +72,24 @@ public:
     /// Force: accumulate accelerations. Impulse (the seed's response): apply each pair's velocity
     /// change at once, so the pairs after it see the new velocity (Gauss–Seidel, still
     /// deterministic: each stripe walks its pairs in one order, and the colours keep tasks apart).
-    /// visit(j, geometry) for every partner j of slot i in the list that touches it, in
-    /// partner-id order; entries that do not touch are skipped, never added as zeros (a zero can
-    /// turn a −0 sum into +0: the skin would show in the bits).
-    template <SqrtMode GeometryMode = Mode, class Store, class Visit>
-    static void forEachListedContact(const NeighbourList& list, std::size_t i, const Store& p, Visit&& visit) {
-        const std::uint32_t* partner = list.partners();
-        const std::uint32_t k1 = list.offsets()[i + 1];
+    /// For each pair slot i owns in the list (partners of higher id, in id order): touch(q, j,
+    /// geometry) when it touches, else apart(q); q is the pair's number. The one walk of the
+    /// listed pairs: the forces, the energy and the warning's search all take it.
+    template <SqrtMode GeometryMode = Mode, class Store, class Touch, class Apart>
+    static void forEachOwnedPair(const NeighbourList& list, std::size_t i, const Store& p, Touch&& touch, Apart&& apart) {
+        const std::uint32_t q0 = list.pairBegin()[i], q1 = list.pairBegin()[i + 1];
+        const std::uint32_t* owned = list.partners() + list.offsets()[i + 1] - (q1 - q0); // the row's tail
         const auto xi = p.x[i], yi = p.y[i];
         const Real ri = p.radius[i];
-        const std::uint32_t id_i = p.id[i];
-        for (std::uint32_t k = list.offsets()[i]; k < k1; ++k) {
-            const std::uint32_t j = partner[k];
+        for (std::uint32_t q = q0; q < q1; ++q) {
+            const std::uint32_t j = owned[q - q0];
             const Real rx = static_cast<Real>(p.x[j] - xi), ry = static_cast<Real>(p.y[j] - yi);
             const Real d2 = rx * rx + ry * ry;
             const Real S = ri + p.radius[j];
-            if (d2 < S * S) visit(j, contactGeometry<GeometryMode>(rx, ry, d2, S, id_i, p.id[j]));
+            if (d2 < S * S)
+                touch(q, j, contactGeometry<GeometryMode>(rx, ry, d2, S, p.id[i], p.id[j]));
+            else
+                apart(q);
         }
     }
 
@@ -140,15 +142,15 @@ public:
             return sumOverTasks(ctx.executor, std::max(1, chunkCount(n)), [&](int chunk) {
                 EnergySums e;
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
-                for (std::size_t i = begin; i < end; ++i) {
-                    const std::uint32_t id_i = ctx.store.id[i];
-                    forEachListedContact<SqrtMode::Exact>(*ctx.neighbours, i, ctx.store, [&](std::uint32_t j, const ContactGeometry<Real>& g) {
-                        if (ctx.store.id[j] < id_i) return; // each pair once, from its lower id
-                        e.potential += law.energy(g.delta);
-                        e.max_overlap = std::max(e.max_overlap, static_cast<double>(g.delta));
-                        ++e.contacts;
-                    });
-                }
+                for (std::size_t i = begin; i < end; ++i)
+                    forEachOwnedPair<SqrtMode::Exact>(
+                        *ctx.neighbours, i, ctx.store,
+                        [&](std::uint32_t, std::uint32_t, const ContactGeometry<Real>& g) {
+                            e.potential += law.energy(g.delta);
+                            e.max_overlap = std::max(e.max_overlap, static_cast<double>(g.delta));
+                            ++e.contacts;
+                        },
+                        [](std::uint32_t) {});
                 return e;
             });
         }
@@ -172,13 +174,16 @@ public:
             // o.task is a chunk of slots here.
             const std::size_t n = ctx.store.size(), begin = static_cast<std::size_t>(o.task) * kChunkSize;
             for (std::size_t i = begin; i < std::min(n, begin + kChunkSize); ++i)
-                forEachListedContact<SqrtMode::Exact>(*ctx.neighbours, i, ctx.store, [&](std::uint32_t j, const ContactGeometry<Real>& g) {
-                    if (g.delta > best && ctx.store.id[i] < ctx.store.id[j]) {
-                        best = g.delta;
-                        bi = static_cast<std::uint32_t>(i);
-                        bj = j;
-                    }
-                });
+                forEachOwnedPair<SqrtMode::Exact>(
+                    *ctx.neighbours, i, ctx.store,
+                    [&](std::uint32_t, std::uint32_t j, const ContactGeometry<Real>& g) {
+                        if (g.delta > best) {
+                            best = g.delta;
+                            bi = static_cast<std::uint32_t>(i);
+                            bj = j;
+                        }
+                    },
+                    [](std::uint32_t) {});
             return "particles " + std::to_string(ctx.store.id[bi]) + " and " + std::to_string(ctx.store.id[bj]);
         }
         forEachContact<SqrtMode::Exact>(*ctx.grid, o.task, ctx.store, [&](std::uint32_t i, std::uint32_t j, const ContactGeometry<Real>& g) {
@@ -205,43 +210,29 @@ private:
         const std::size_t n = p.size();
         const int chunks = std::max(1, chunkCount(n));
         const std::uint32_t* offset = list.offsets();
-        const std::uint32_t* partner = list.partners();
         const std::uint32_t* pair_begin = list.pairBegin();
         m_deepest.resize(static_cast<std::size_t>(chunks));
         m_pair_fx.resize(list.pairs());
         m_pair_fy.resize(list.pairs());
-        // Restrict: the pair buffers alias none of the state, so its loads stay in registers.
+        // Restrict: the pair buffers alias none of the state.
         Real* __restrict pfx = m_pair_fx.data();
         Real* __restrict pfy = m_pair_fy.data();
-        const Pos* __restrict x = p.x.data();
-        const Pos* __restrict y = p.y.data();
-        const Real* __restrict radius = p.radius.data();
-        const std::uint32_t* __restrict ids = p.id.data();
         ctx.executor.parallelFor(chunks, [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             Real best_delta = Real(0);
             for (std::size_t i = begin; i < end; ++i) {
-                const Pos xi = x[i], yi = y[i];
-                const Real ri = radius[i], vxi = vx[i], vyi = vy[i];
-                const std::uint32_t q0 = pair_begin[i], q1 = pair_begin[i + 1];
-                const std::uint32_t k0 = offset[i + 1] - (q1 - q0); // the row's owned tail
-                for (std::uint32_t q = q0; q < q1; ++q) {
-                    const std::uint32_t j = partner[k0 + (q - q0)];
-                    const Real rx = static_cast<Real>(x[j] - xi), ry = static_cast<Real>(y[j] - yi);
-                    const Real d2 = rx * rx + ry * ry;
-                    const Real S = ri + radius[j];
+                const Real vxi = vx[i], vyi = vy[i];
+                forEachOwnedPair(
+                    list, i, p,
+                    [&](std::uint32_t q, std::uint32_t j, const ContactGeometry<Real>& g) {
+                        const Real v_normal = ((vx[j] - vxi) * g.nx + (vy[j] - vyi) * g.ny) * scale;
+                        const Real f = m_law.force(g.delta, v_normal);
+                        pfx[q] = f * g.nx;
+                        pfy[q] = f * g.ny;
+                        best_delta = std::max(best_delta, g.delta);
+                    },
                     // A pair that does not touch is marked by a NaN force, which the sum skips.
-                    if (!(d2 < S * S)) {
-                        pfx[q] = std::numeric_limits<Real>::quiet_NaN();
-                        continue;
-                    }
-                    const ContactGeometry<Real> g = contactGeometry<Mode>(rx, ry, d2, S, ids[i], ids[j]);
-                    const Real v_normal = ((vx[j] - vxi) * g.nx + (vy[j] - vyi) * g.ny) * scale;
-                    const Real f = m_law.force(g.delta, v_normal);
-                    pfx[q] = f * g.nx;
-                    pfy[q] = f * g.ny;
-                    best_delta = std::max(best_delta, g.delta);
-                }
+                    [&](std::uint32_t q) { pfx[q] = std::numeric_limits<Real>::quiet_NaN(); });
             }
             m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(best_delta), chunk};
         });

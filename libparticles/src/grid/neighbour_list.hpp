@@ -64,12 +64,37 @@ private:
     static void forEachCandidate(const HashGrid& grid, std::size_t i, const Pos* x, const Pos* y, const Real* radius,
                                  Real skin, Visit&& visit);
 
+    /// counts[1 … n] into their running sums, counts[0] = 0: per chunk totals, a scan over the
+    /// chunks, then each chunk's own in parallel (the order of the adds is fixed: exact anyway).
+    void scanCounts(std::vector<std::uint32_t>& counts, std::size_t n, Executor& executor);
+
     std::vector<std::uint32_t> m_offset;     // n + 1
     std::vector<std::uint32_t> m_partner;    // entries()
     std::vector<std::uint32_t> m_chunk_base; // chunks + 1
     std::vector<std::uint32_t> m_pair_begin; // n + 1
     std::vector<std::uint32_t> m_pair_of;    // entries()
 };
+
+inline void NeighbourList::scanCounts(std::vector<std::uint32_t>& counts, std::size_t n, Executor& executor) {
+    const int chunks = std::max(1, chunkCount(n));
+    m_chunk_base.assign(static_cast<std::size_t>(chunks) + 1, 0);
+    executor.parallelFor(chunks, [&](int chunk) {
+        const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+        std::uint32_t total = 0;
+        for (std::size_t i = begin; i < end; ++i) total += counts[i + 1];
+        m_chunk_base[static_cast<std::size_t>(chunk) + 1] = total;
+    });
+    for (int chunk = 0; chunk < chunks; ++chunk) m_chunk_base[chunk + 1] += m_chunk_base[chunk];
+    counts[0] = 0;
+    executor.parallelFor(chunks, [&](int chunk) {
+        const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+        std::uint32_t running = m_chunk_base[static_cast<std::size_t>(chunk)];
+        for (std::size_t i = begin; i < end; ++i) {
+            running += counts[i + 1];
+            counts[i + 1] = running;
+        }
+    });
+}
 
 template <class Real, class Pos, class Visit>
 void NeighbourList::forEachCandidate(const HashGrid& grid, std::size_t i, const Pos* x, const Pos* y,
@@ -103,38 +128,24 @@ void NeighbourList::build(const HashGrid& grid, const Pos* x, const Pos* y, cons
                           std::size_t n, Real skin, Executor& executor) {
     const int chunks = std::max(1, chunkCount(n));
     m_offset.resize(n + 1);
-    m_chunk_base.resize(static_cast<std::size_t>(chunks) + 1);
     m_pair_begin.resize(n + 1);
     auto range = [n](int chunk) {
         const std::size_t begin = chunk * kChunkSize;
         return std::pair<std::size_t, std::size_t>{begin, std::min(n, begin + kChunkSize)};
     };
-    // (1) counts into offset[i + 1], and each chunk's total
+    // (1) counts into offset[i + 1]
     executor.parallelFor(chunks, [&](int chunk) {
         const auto [begin, end] = range(chunk);
-        std::uint32_t total = 0;
         for (std::size_t i = begin; i < end; ++i) {
             std::uint32_t count = 0;
             forEachCandidate(grid, i, x, y, radius, skin, [&](std::uint32_t) { ++count; });
             m_offset[i + 1] = count;
-            total += count;
-        }
-        m_chunk_base[static_cast<std::size_t>(chunk) + 1] = total;
-    });
-    // (2) the scan: over chunks (few), then within each chunk in parallel
-    m_chunk_base[0] = 0;
-    for (int chunk = 0; chunk < chunks; ++chunk) m_chunk_base[chunk + 1] += m_chunk_base[chunk];
-    m_offset[0] = 0;
-    executor.parallelFor(chunks, [&](int chunk) {
-        const auto [begin, end] = range(chunk);
-        std::uint32_t running = m_chunk_base[static_cast<std::size_t>(chunk)];
-        for (std::size_t i = begin; i < end; ++i) {
-            running += m_offset[i + 1];
-            m_offset[i + 1] = running;
         }
     });
+    // (2) offsets
+    scanCounts(m_offset, n, executor);
     // (3) fill, each row sorted by partner id (insertion sort: rows hold a handful of entries)
-    m_partner.resize(m_chunk_base[static_cast<std::size_t>(chunks)]);
+    m_partner.resize(m_offset[n]);
     executor.parallelFor(chunks, [&](int chunk) {
         const auto [begin, end] = range(chunk);
         for (std::size_t i = begin; i < end; ++i) {
@@ -150,10 +161,9 @@ void NeighbourList::build(const HashGrid& grid, const Pos* x, const Pos* y, cons
             m_pair_begin[i + 1] = owned;
         }
     });
-    // (4) the pairs, numbered in the owners' row order (a serial scan: one add per disk), then
-    // each entry's pair: the partner's, found in its owned tail (sorted by id), when it owns it
-    m_pair_begin[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) m_pair_begin[i + 1] += m_pair_begin[i];
+    // (4) the pairs, numbered in the owners' row order, then each entry's pair: the partner's,
+    // found in its owned tail (sorted by id), when it owns it
+    scanCounts(m_pair_begin, n, executor);
     m_pair_of.resize(m_partner.size());
     executor.parallelFor(chunks, [&](int chunk) {
         const auto [begin, end] = range(chunk);

@@ -22,6 +22,7 @@ add_library(particles_core
   src/io/scene_parser.cpp
   src/io/scene/attractor_table.cpp
   src/io/scene/contacts_table.cpp
+  src/io/scene/friction_keys.cpp
   src/io/scene/drag_table.cpp
   src/io/scene/gravity_table.cpp
   src/io/scene/key_suggestions.cpp
@@ -79,6 +80,7 @@ endif()
 
 # particles::h5md — H5MD trajectories and checkpoints.
 add_library(particles_h5md
+  src/io/checkpoint_friction.cpp
   src/io/h5md_writer.cpp
   src/io/h5md_reader.cpp
   src/io/hdf5_version.cpp

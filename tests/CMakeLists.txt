@@ -21,6 +21,7 @@ add_executable(core_tests
   grid/hash_grid_test.cpp
   physics/collision_test.cpp
   physics/energy_test.cpp
+  physics/friction_test.cpp
   physics/statics_test.cpp
   physics/numerics_test.cpp
   physics/precision_default_test.cpp

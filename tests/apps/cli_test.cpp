@@ -177,6 +177,11 @@ void expectSameCheckpoint(const Checkpoint& a, const Checkpoint& b) {
     EXPECT_TRUE(a.ay == b.ay) << "checkpoint ay differs";
     EXPECT_TRUE(a.radius == b.radius) << "checkpoint radius differs";
     EXPECT_TRUE(a.inv_mass == b.inv_mass) << "checkpoint inv_mass differs";
+    EXPECT_TRUE(a.omega == b.omega) << "checkpoint omega differs";
+    EXPECT_TRUE(a.torque == b.torque) << "checkpoint torque differs";
+    EXPECT_TRUE(a.wall_slip == b.wall_slip) << "checkpoint wall_slip differs";
+    EXPECT_TRUE(a.contact_a == b.contact_a && a.contact_b == b.contact_b) << "checkpoint contacts differ";
+    EXPECT_TRUE(a.contact_slip == b.contact_slip) << "checkpoint contact_slip differs";
 }
 
 void expectSameLastFrame(const std::string& a_path, const std::string& b_path) {
@@ -558,6 +563,17 @@ TEST_F(Cli, ResumeContinuesBitForBitInFloat64) {
     const std::string file = scene("small.toml", smallScene());
     checkResumeContinuesBitForBit(*this, file, " --set time.precision=float64");
     EXPECT_EQ(readResumeData(path("B.h5")).checkpoint.precision_bits, 64);
+}
+
+TEST_F(Cli, ResumeWithFrictionContinuesBitForBit) {
+    // ω, torques, the walls' slips and the contacts' slips go through the file's checkpoint
+    // (io/checkpoint_friction.hpp): without any of them the resumed run would part from A.
+    const std::string file = scene("small.toml", smallScene());
+    checkResumeContinuesBitForBit(*this, file, " --set contacts.friction=0.5 --set walls.friction=0.3");
+    const Checkpoint c = readResumeData(path("B.h5")).checkpoint;
+    EXPECT_EQ(c.omega.size(), c.id.size());
+    EXPECT_EQ(c.wall_slip.size(), 4 * c.id.size());
+    EXPECT_GT(c.contact_a.size(), 100u);
 }
 
 // `run SCENE --resume FILE` is accepted when SCENE is the scene stored in FILE: run_command.cpp

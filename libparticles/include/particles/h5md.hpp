@@ -70,10 +70,23 @@ struct RunParameters {
     /// The scene has open sides (world.open): the file gets /particles/all/present and
     /// /observables/outflow, and checkpoints that hold fewer disks than the file (the slots' count attribute).
     bool presence = false;
+    /// The scene has friction (contacts.friction or walls.friction > 0): each checkpoint slot
+    /// gets `omega` and `torque` (N values), with walls.friction `wall_slip` (4 per disk), and
+    /// with contacts.friction `contact_partner` and `contact_slip` (contact_slots per disk).
+    bool rotation = false;
+    bool wall_friction = false; ///< walls.friction > 0: the slots hold `wall_slip`
+    /// The slipping contacts a checkpoint can hold per disk (under the disk of lower id): the
+    /// most disks of the scene's smallest radius that fit around one of its largest, plus one
+    /// (frictionContactSlots()); 0 without contacts.friction.
+    int contact_slots = 0;
     /// Written as string attributes of /h5md/creator beside name and version (the program's
     /// build info: `particles --version`'s fields); not read back.
     std::vector<BuildField> build_info;
 };
+
+/// RunParameters::contact_slots for disks of radii r_min … r_max: 1 + ⌊π / asin(r'/(r_max + r'))⌋
+/// with r' = 0.9·r_min (an overlap of 10 % lets one more in), at most 64.
+PARTICLES_API int frictionContactSlots(double radius_min, double radius_max);
 
 /// The RunParameters of `sim` (created from `scene`) run on `executor`: the resolved scene, the
 /// executor's name and threads, dt, the world's box, the frames' storage (the scene's [output])

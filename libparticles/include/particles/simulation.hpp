@@ -37,10 +37,15 @@ struct Snapshot {
     /// With open sides (world.open) only: 1 for the disks still in the world, 0 for those that
     /// left (their position and velocity are NaN). Empty otherwise: every disk is present.
     std::vector<std::uint8_t> present;
+    /// With friction only (contacts.friction or walls.friction > 0): N step-centred angular
+    /// velocities ω_n = ω_{n−1/2} + α_n·dt/2 (unit: rad/s, counter-clockwise positive; NaN for
+    /// a disk that left). Empty otherwise.
+    std::vector<double> angular_velocity;
     Observables observables;      ///< of this step
 };
 
-/// FNV-1a (64 bits) over the raw bytes of the snapshot's positions, then its velocities: the
+/// FNV-1a (64 bits) over the raw bytes of the snapshot's positions, then its velocities (then
+/// its angular velocities, with friction): the
 /// "state hash" that `particles run` prints and that perf/hash_matrix.sh compares. Equal hashes
 /// mean bitwise-equal states on the same platform.
 PARTICLES_API std::uint64_t stateHash(const Snapshot& snapshot);
@@ -91,6 +96,18 @@ struct Checkpoint {
     /// the steps the run that wrote it would have: the same slot order, the same bits of each sum.
     double list_drift = 0.0;
     std::int64_t list_last_reorder = -1; ///< -1: not recorded (a file of an earlier version)
+    /// With friction only (empty otherwise): the angular velocity ω per slot (unit: rad/s).
+    std::vector<double> omega;
+    /// With friction only: the torque of the last force evaluation per slot (unit: N·m).
+    std::vector<double> torque;
+    /// walls.friction only: the tangential slip against the left, right, bottom and top wall,
+    /// four per slot (unit: m).
+    std::vector<double> wall_slip;
+    /// contacts.friction only: the tangential slip of each disk pair in contact, keyed by the
+    /// two particle ids (contact_a < contact_b) (unit: m); pairs of zero slip are left out.
+    std::vector<std::int64_t> contact_a;
+    std::vector<std::int64_t> contact_b; ///< the partner of contact_a[k], of the higher id
+    std::vector<double> contact_slip; ///< the slip of pair (contact_a[k], contact_b[k]) (unit: m)
 };
 
 /// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.

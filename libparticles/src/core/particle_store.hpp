@@ -10,10 +10,15 @@
 //            folded into the integrator and is not stored
 //   radius, inv_mass
 //   id       stable particle id of the slot (0…N−1 in scene order); index_of_id is the inverse
+// Only where the scene asks for friction (empty otherwise, so a frictionless run holds none):
+//   omega    angular velocity (unit: rad/s), lagged like d/dt: the ω of the step just taken
+//   torque   from contacts and walls (unit: N·m), consumed by integrate as ax, ay are
+//   wall_slip the tangential slip ξ against each of the four walls (unit: m), walls.friction only
 // The slots are reordered by grid cell now and then for locality; ids never change.
 // The kernel data (x…inv_mass) is kept apart from the bookkeeping (id maps), as Box2D keeps its
 // b2BodyState apart from b2Body.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -25,6 +30,10 @@ struct ParticleStore {
     std::vector<Real> dx, dy, ax, ay, radius, inv_mass;
     std::vector<std::uint32_t> id;
     std::vector<std::uint32_t> index_of_id;
+    std::vector<Real> omega, torque;
+    std::array<std::vector<Real>, 4> wall_slip; // left, right, bottom, top
+    bool rotating = false;      ///< omega and torque exist (friction somewhere)
+    bool wall_friction = false; ///< wall_slip exists
 
     std::size_t size() const { return x.size(); }
 
@@ -34,10 +43,24 @@ struct ParticleStore {
         for (auto* v : {&dx, &dy, &ax, &ay, &radius, &inv_mass}) v->assign(n, Real(0));
         id.assign(n, 0);
         index_of_id.assign(n, 0);
+        for (auto* v : {&omega, &torque}) v->assign(rotating ? n : 0, Real(0));
+        for (auto& v : wall_slip) v.assign(wall_friction ? n : 0, Real(0));
+    }
+
+    /// f(array) for each per-slot array that exists only with friction (reorder, compaction).
+    template <class F>
+    void forEachFrictionArray(F&& f) {
+        if (rotating) {
+            f(omega);
+            f(torque);
+        }
+        if (wall_friction)
+            for (auto& v : wall_slip) f(v);
     }
 
     std::size_t bytes() const {
-        return size() * (2 * sizeof(Pos) + 6 * sizeof(Real) + 2 * sizeof(std::uint32_t));
+        const std::size_t optional = (rotating ? 2 : 0) + (wall_friction ? 4 : 0);
+        return size() * (2 * sizeof(Pos) + (6 + optional) * sizeof(Real) + 2 * sizeof(std::uint32_t));
     }
 };
 

@@ -15,12 +15,40 @@ std::size_t bytesPerParticle(const Scene& scene) {
     std::size_t b = 2 * pos + 4 * real + 2 * 4; // x, y, dx, dy, radius, inv_mass; id maps
     if (!buildEffects<float, float>(scene).empty()) b += 2 * real; // ax, ay (cheap: effects size their tables lazily)
     if (scene.contacts.enabled) b += ContactsEffect<float, float, SqrtMode::Exact, false>::bytesPerParticle(real, pos, usesNeighbourList(scene));
+    if (rotates(scene)) b += 2 * real; // omega, torque
+    if (scene.walls.enabled && scene.walls.tangential.enabled()) b += 4 * real; // a slip per wall
+    // The slip and the tangential force per pair (about half kPlannedEntries pairs per disk).
+    if (scene.contacts.enabled && scene.contacts.tangential.enabled())
+        b += (ContactsEffect<float, float, SqrtMode::Exact, false>::kPlannedEntries * 2 * real + 1) / 2;
     return b;
+}
+
+void checkFriction(const Scene& scene) {
+    for (const FrictionSettings* f : {&scene.contacts.tangential, &scene.walls.tangential}) {
+        if (!f->enabled()) continue;
+        const std::string at = f->where.str() + ": ";
+        if (scene.numerics.integrator == Integrator::VelocityVerlet)
+            throw ConfigError(at + "friction needs numerics.integrator = \"position_verlet\" or \"symplectic_euler\" "
+                                   "(rotation is integrated with the lagged velocities of those; velocity Verlet is not "
+                                   "implemented for it)");
+    }
+    const FrictionSettings& c = scene.contacts.tangential;
+    if (!(scene.contacts.enabled && c.enabled())) return;
+    const std::string at = c.where.str() + ": ";
+    if (!usesNeighbourList(scene))
+        throw ConfigError(at + "friction keeps each contact's slip in the neighbour list: it needs contacts.neighbour_list = "
+                               "true and numerics.response = \"force\"");
+    if (scene.numerics.sqrt != SqrtMode::Exact)
+        throw ConfigError(at + "friction is computed with the exact square root only: remove numerics.sqrt = \"" +
+                          toString(scene.numerics.sqrt) + "\"");
 }
 
 std::vector<ObstacleSpring> obstacleSprings(const Scene& scene) {
     std::vector<ObstacleSpring> springs;
-    if (scene.walls.enabled) springs.push_back({scene.walls.stiffness, scene.walls.damping, "wall"});
+    if (scene.walls.enabled) {
+        const auto [k, c] = stiffestMode(scene.walls.stiffness, scene.walls.damping, scene.walls.tangential);
+        springs.push_back({k, c, "wall"});
+    }
     for (const SegmentWall& w : scene.segments) springs.push_back({w.stiffness, w.damping, "segment wall"});
     return springs;
 }

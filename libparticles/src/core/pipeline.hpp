@@ -23,6 +23,7 @@
 
 #include "effects/attractor.hpp"
 #include "effects/contacts.hpp"
+#include "effects/frictional_contacts.hpp"
 #include "effects/drag.hpp"
 #include "effects/effect.hpp"
 #include "effects/segments.hpp"
@@ -51,8 +52,19 @@ inline double neighbourSkin(const Scene& scene, double radius_max) {
     return scene.contacts.skin_auto ? kAutoSkinDiameters * 2.0 * radius_max : scene.contacts.skin;
 }
 
+/// Whether the disks rotate: friction on contacts or walls gives them torques (docs/numerics.md
+/// §7). Without it no disk carries ω, torque or slip.
+inline bool rotates(const Scene& scene) {
+    return (scene.contacts.enabled && scene.contacts.tangential.enabled()) ||
+           (scene.walls.enabled && scene.walls.tangential.enabled());
+}
+
+/// Throws ConfigError when the scene's friction cannot run with its other settings.
+void checkFriction(const Scene& scene);
+
 template <class Real, class Pos>
 std::unique_ptr<Effect<Real, Pos>> makeContacts(const Scene& s) {
+    if (s.contacts.tangential.enabled()) return std::make_unique<FrictionalContactsEffect<Real, Pos>>(s.contacts, s.numerics);
     const bool impulse = s.numerics.response == CollisionResponse::Impulse;
     const bool listed = usesNeighbourList(s);
     auto make = [&](auto mode) -> std::unique_ptr<Effect<Real, Pos>> {

@@ -96,6 +96,9 @@ public:
         if (!(m_dt > 0.0) || !std::isfinite(m_dt))
             throw ConfigError(scene.time.dt_where.str() + ": dt must be a finite number > 0");
 
+        checkFriction(scene);
+        m_store.rotating = rotates(scene);
+        m_store.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
         m_form = makeStateForm<Real, Pos>(scene.numerics);
         m_effects = buildEffects<Real, Pos>(scene);
         m_has_grid = needsGrid(scene);
@@ -174,6 +177,9 @@ public:
                 form.rescale(m_store, i, vx, vy, ax, ay, dt);
             }
         });
+        // ω keeps its step-centred value too: ω' = ω_n − ½·α·dt'.
+        for (std::size_t i = 0; i < m_store.size() && m_store.rotating; ++i)
+            m_store.omega[i] = static_cast<Real>(spin(i) - 0.5 * double(m_store.torque[i]) * double(inverseInertia(i)) * dt);
         m_time0 = time();
         m_step0 = m_step;
         m_dt = dt;
@@ -211,6 +217,7 @@ public:
                                                  : sizeof(Real) == 4 ? "float32" : "float64");
         integrate += describeGravity(m_scene.gravity);
         if (m_scene.velocity_threshold.enabled) integrate += "; velocity threshold " + num(m_scene.velocity_threshold.min_speed);
+        if (m_store.rotating) integrate += "; rotation of solid disks (I = m r^2/2), the same scheme";
         std::vector<std::string> lines{line("integrate", integrate)};
         if (m_has_grid && m_use_list)
             lines.push_back(line("grid", "neighbour list, skin " + num(m_skin) + " m, rebuilt when a disk may have moved skin/2 " +
@@ -262,6 +269,7 @@ public:
             out.present.resize(n);
         else
             out.present.clear();
+        out.angular_velocity.resize(m_store.rotating ? n : 0);
         withForm([&](const auto& form) {
             forEachSlot(*m_executor, n, [&](std::size_t id) {
                 const std::size_t i = m_store.index_of_id[id];
@@ -269,8 +277,10 @@ public:
                 if (i == kAbsent) {
                     for (std::size_t c = 2 * id; c < 2 * id + 2; ++c)
                         out.position[c] = out.velocity[c] = std::numeric_limits<double>::quiet_NaN();
+                    if (m_store.rotating) out.angular_velocity[id] = std::numeric_limits<double>::quiet_NaN();
                     return;
                 }
+                if (m_store.rotating) out.angular_velocity[id] = spin(i);
                 out.position[2 * id] = m_store.x[i];
                 out.position[2 * id + 1] = m_store.y[i];
                 out.velocity[2 * id] = form.velocity(m_store.x[i], m_store.dx[i], accelX(i), m_dt);
@@ -293,6 +303,10 @@ public:
                     const double vx = form.velocity(m_store.x[i], m_store.dx[i], accelX(i), m_dt);
                     const double vy = form.velocity(m_store.y[i], m_store.dy[i], accelY(i), m_dt);
                     e.kinetic += 0.5 * m * (vx * vx + vy * vy);
+                    if (m_store.rotating) {
+                        const double r = m_store.radius[i], w = spin(i);
+                        e.kinetic += 0.25 * m * r * r * w * w; // ½·I·ω², I = ½ m r²
+                    }
                     e.potential += m_gravity.potential(m, m_store.x[i], m_store.y[i]);
                 }
                 return e;
@@ -346,6 +360,23 @@ public:
         copy(m_store.radius, out.radius);
         copy(m_store.inv_mass, out.inv_mass);
         withForm([&](const auto& form) { form.save(out); });
+        if (m_store.rotating) {
+            copy(m_store.omega, out.omega);
+            copy(m_store.torque, out.torque);
+        } else {
+            out.omega.clear();
+            out.torque.clear();
+        }
+        out.wall_slip.assign(m_store.wall_friction ? 4 * n : 0, 0.0);
+        if (m_store.wall_friction)
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t k = 0; k < 4; ++k) out.wall_slip[4 * i + k] = m_store.wall_slip[k][i];
+        out.contact_a.clear();
+        out.contact_b.clear();
+        out.contact_slip.clear();
+        const ObserveContext<Real, Pos> observe{m_store, m_has_grid ? &m_grid : nullptr, *m_executor, listOrNull()};
+        if (m_use_list)
+            for (const auto& e : m_effects) e->savePairState(observe, out);
         out.overlap = m_monitor.history();
         out.list_drift = m_drift;
         out.list_last_reorder = m_use_list ? m_last_reorder : -1;
@@ -368,6 +399,7 @@ public:
                               "trajectory files do not store: this run cannot resume from a file");
         if (c.list_last_reorder >= 0 && !(std::isfinite(c.list_drift) && c.list_drift >= 0.0))
             throw ConfigError("checkpoint list_drift " + num(c.list_drift) + " is not a length >= 0");
+        checkFrictionState(c, n);
         // Checked before anything changes: a refused checkpoint leaves the state as it was.
         std::vector<bool> seen(m_total, false);
         for (const std::int64_t id : c.id) {
@@ -391,6 +423,12 @@ public:
                 m_store.radius[i] = static_cast<Real>(c.radius[i]);
                 m_store.inv_mass[i] = static_cast<Real>(c.inv_mass[i]);
                 form.load(c, i);
+                if (m_store.rotating) {
+                    m_store.omega[i] = static_cast<Real>(c.omega[i]);
+                    m_store.torque[i] = static_cast<Real>(c.torque[i]);
+                }
+                if (m_store.wall_friction)
+                    for (std::size_t k = 0; k < 4; ++k) m_store.wall_slip[k][i] = static_cast<Real>(c.wall_slip[4 * i + k]);
             }
             for (std::size_t i = 0; i < n; ++i) form.refresh(m_store, i, m_dt);
         });
@@ -408,7 +446,9 @@ public:
         // cadence differs from the run that wrote the checkpoint; the results do not depend on it.
         if (m_has_grid) m_grid.build(m_store.x.data(), m_store.y.data(), n, *m_executor);
         if (m_use_list) {
+            for (const auto& e : m_effects) e->loadPairState(c);
             buildList(*m_executor);
+            takePairState(*m_executor);
             // The writer's schedule (Checkpoint::list_drift): its drift bounds this list's too.
             if (c.list_last_reorder >= 0) {
                 m_drift = c.list_drift;
@@ -459,6 +499,57 @@ private:
     }
 
     const NeighbourList* listOrNull() const { return m_use_list ? &m_list : nullptr; }
+
+    /// 1/I of slot i, a solid disk: I = ½ m r².
+    Real inverseInertia(std::size_t i) const {
+        const Real r = m_store.radius[i];
+        return Real(2) * m_store.inv_mass[i] / (r * r);
+    }
+
+    /// The step-centred angular velocity ω_{n−1/2} + ½·α_n·dt of slot i, as velocity() is for v.
+    double spin(std::size_t i) const {
+        return double(m_store.omega[i]) + 0.5 * double(m_store.torque[i]) * double(inverseInertia(i)) * m_dt;
+    }
+
+    /// The effects keep their per-pair state (the slip) by particle ids: the list's pairs are
+    /// about to be renumbered (a rebuild, a removal of disks).
+    void holdPairState() {
+        if (!m_use_list || !m_list_valid) return;
+        const ObserveContext<Real, Pos> observe{m_store, &m_grid, *m_executor, &m_list};
+        for (const auto& e : m_effects) e->holdPairState(observe);
+    }
+    /// ... and put it back onto the list just built.
+    void takePairState(Executor& executor) {
+        const ObserveContext<Real, Pos> observe{m_store, &m_grid, executor, &m_list};
+        for (const auto& e : m_effects) e->takePairState(observe);
+    }
+
+    /// A checkpoint's rotation and slip arrays fit this scene and this many disks (restore()).
+    void checkFrictionState(const Checkpoint& c, std::size_t n) const {
+        const auto expect = [&](const char* what, std::size_t size, std::size_t want) {
+            if (size != want)
+                throw ConfigError(std::string("checkpoint ") + what + " has " + std::to_string(size) + " values, " +
+                                  "the scene needs " + std::to_string(want) +
+                                  (want > 0 && size == 0 ? " (written without friction?)" : ""));
+        };
+        expect("omega", c.omega.size(), m_store.rotating ? n : 0);
+        expect("torque", c.torque.size(), m_store.rotating ? n : 0);
+        expect("wall_slip", c.wall_slip.size(), m_store.wall_friction ? 4 * n : 0);
+        expect("contact_b", c.contact_b.size(), c.contact_a.size());
+        expect("contact_slip", c.contact_slip.size(), c.contact_a.size());
+        for (std::size_t k = 0; k < c.contact_a.size(); ++k) {
+            const std::int64_t a = c.contact_a[k], b = c.contact_b[k];
+            if (!(a >= 0 && a < b && static_cast<std::size_t>(b) < m_total && std::isfinite(c.contact_slip[k])) ||
+                (k > 0 && !(c.contact_a[k - 1] < a || (c.contact_a[k - 1] == a && c.contact_b[k - 1] < b))))
+                throw ConfigError("checkpoint contact " + std::to_string(k) + " (" + std::to_string(a) + ", " +
+                                  std::to_string(b) + ", slip " + num(c.contact_slip[k]) +
+                                  ") is not a pair of ids a < b of 0.." + std::to_string(m_total - 1) +
+                                  " in increasing order with a finite slip");
+        }
+        for (const auto* v : {&c.omega, &c.torque, &c.wall_slip})
+            for (const double x : *v)
+                if (!std::isfinite(x)) throw ConfigError("checkpoint rotation or wall slip holds a value that is not finite");
+    }
 
     /// The list of the grid just built; the drift since starts from zero.
     void buildList(Executor& executor) {
@@ -514,6 +605,7 @@ private:
             std::fill(m_store.ax.begin(), m_store.ax.end(), Real(0));
             std::fill(m_store.ay.begin(), m_store.ay.end(), Real(0));
         }
+        std::fill(m_store.torque.begin(), m_store.torque.end(), Real(0));
         if (position) m_list_valid = false; // the disks moved without the integrator's drift record
         computeForces(/*reorder=*/false);
         withForm([&](auto& form) {
@@ -544,6 +636,10 @@ private:
                 form.startUp(m_store, i, ax, ay, m_dt);
             }
         });
+        // ω_{1/2} = ω_0 + ½·α_0·dt after the first update, as d is for the translation.
+        if (m_store.rotating)
+            for (std::size_t i = 0; i < m_store.size(); ++i)
+                m_store.omega[i] -= m_store.torque[i] * inverseInertia(i) * static_cast<Real>(0.5 * m_dt);
     }
 
     IntegrateParams<Real> integrateParams() const {
@@ -572,7 +668,9 @@ private:
         integrate();
         m_times.phases[0].seconds += seconds(t0, Clock::now());
         ++m_step;
+        m_advancing = true;
         computeForces(!m_use_list && m_options.reorder_every > 0 && m_step % m_options.reorder_every == 0);
+        m_advancing = false;
         withForm([&](auto& form) {
             if constexpr (std::decay_t<decltype(form)>::kSecondKick) {
                 // Velocity Verlet's second half kick, v_{n+1} = v_{n+1/2} + ½·a_{n+1}·dt (timed as integrate).
@@ -595,6 +693,7 @@ private:
             phaseExecutor().parallelFor(chunks, [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
                 m_chunk_ok[chunk] = form.integrate(m_store, begin, end, k);
+                if (m_store.rotating) integrateRotation(begin, end, k.dt);
                 // The chunk is in cache: its longest step costs a read of d, for the list's drift.
                 if (m_use_list) m_chunk_step2[static_cast<std::size_t>(chunk)] = form.maxStep2(m_store, begin, end, k);
             });
@@ -613,6 +712,16 @@ private:
             m_chunk_ok[chunk] = 1;
         }
         if (left) removeLeavers();
+    }
+
+    /// ω += τ/I·dt, τ = 0: the lagged update of the translation (the ω of the step just taken).
+    void integrateRotation(std::size_t begin, std::size_t end, Real dt) {
+        Real* omega = m_store.omega.data();
+        Real* torque = m_store.torque.data();
+        for (std::size_t i = begin; i < end; ++i) {
+            omega[i] += torque[i] * inverseInertia(i) * dt;
+            torque[i] = Real(0);
+        }
     }
 
     /// The sides a disk's centre is past, as a bit mask (1 left, 2 right, 4 bottom, 8 top), or
@@ -647,6 +756,7 @@ private:
     /// so their state and the pair order that follows are those of the slots they had. Their ids
     /// are not reused: index_of_id says kAbsent from here on.
     void removeLeavers() {
+        holdPairState(); // the list's rows name the slots that are about to move
         const std::size_t n = m_store.size();
         std::size_t kept = 0;
         auto compact = [&](auto& array) {
@@ -664,6 +774,7 @@ private:
         for (auto* array : {&m_store.dx, &m_store.dy, &m_store.ax, &m_store.ay, &m_store.radius, &m_store.inv_mass})
             compact(*array);
         withForm([&](auto& form) { form.forEachArray([&](std::vector<Real>& array) { compact(array); }); });
+        m_store.forEachFrictionArray([&](std::vector<Real>& array) { compact(array); });
         compact(m_store.id);
         for (std::size_t k = 0; k < kept; ++k) m_store.index_of_id[m_store.id[k]] = static_cast<std::uint32_t>(k);
         m_outflow += static_cast<std::int64_t>(n - kept);
@@ -674,7 +785,7 @@ private:
     EffectContext<Real, Pos> context() {
         EffectContext<Real, Pos> ctx{m_store, m_has_grid ? &m_grid : nullptr, phaseExecutor(),
                                      withForm([&](auto& form) { return form.velocitySource(m_store, m_dt); }), m_dt,
-                                     time(), {}, listOrNull()};
+                                     time(), {}, listOrNull(), m_advancing};
         if (withForm([](const auto& form) { return form.foldsImpulse(); }))
             ctx.velocity_changed = [this] { withForm([&](auto& form) { form.foldImpulse(m_store, phaseExecutor()); }); };
         return ctx;
@@ -693,6 +804,7 @@ private:
                 m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), phaseExecutor());
                 if (reorder) reorderByCell();
             } else if (rebuildDue()) {
+                holdPairState();
                 m_grid.build(m_store.x.data(), m_store.y.data(), m_store.size(), phaseExecutor());
                 const int every = m_options.reorder_every;
                 if (reorder || (every > 0 && m_step - m_last_reorder >= every)) {
@@ -700,6 +812,7 @@ private:
                     m_last_reorder = m_step;
                 }
                 buildList(phaseExecutor());
+                takePairState(phaseExecutor());
             }
             m_times.phases[phase++].seconds += seconds(t0, Clock::now());
         }
@@ -738,6 +851,7 @@ private:
         }
         for (auto* array : {&m_store.dx, &m_store.dy, &m_store.radius, &m_store.inv_mass}) gather(*array, m_alt_real);
         withForm([&](auto& form) { form.forEachArray([&](std::vector<Real>& array) { gather(array, m_alt_real); }); });
+        m_store.forEachFrictionArray([&](std::vector<Real>& array) { gather(array, m_alt_real); });
         gather(m_store.id, m_alt_index);
         forEachSlot(phaseExecutor(), n, [&](std::size_t k) { m_store.index_of_id[m_store.id[k]] = static_cast<std::uint32_t>(k); });
         m_grid.markSorted(phaseExecutor());
@@ -824,6 +938,7 @@ private:
             deepest = forces((k + 1) % 16 == 0);
         }
         for (std::size_t i = 0; i < n && m_has_accel; ++i) m_store.ax[i] = m_store.ay[i] = Real(0);
+        std::fill(m_store.torque.begin(), m_store.torque.end(), Real(0));
         m_relaxing = false;
         m_relax.steps = k;
         m_relax.final_max_overlap = deepest;
@@ -873,6 +988,7 @@ private:
     PhaseTimes m_times;
     OverlapMonitor m_monitor;
     bool m_relaxing = false;
+    bool m_advancing = false; // inside stepOnce()'s forces: contact histories advance
     RelaxReport m_relax;
 };
 

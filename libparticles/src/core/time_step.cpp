@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "core/text.hpp"
 #include "particles/errors.hpp"
@@ -30,6 +31,12 @@ double contactTime(double stiffness, double damping, double mass_eff) {
     return kPi / (omega0 * std::sqrt(1.0 - zeta * zeta));
 }
 
+std::pair<double, double> stiffestMode(double stiffness, double damping, const FrictionSettings& friction) {
+    if (!friction.enabled()) return {stiffness, damping};
+    const double k_t = 3.0 * friction.stiffnessFor(stiffness), c_t = 3.0 * friction.dampingFor(damping);
+    return k_t > stiffness ? std::pair{k_t, c_t} : std::pair{stiffness, damping};
+}
+
 double criticalProduct(double zeta) { return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta); }
 
 TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSpring>& obstacles, double mass_min,
@@ -39,7 +46,9 @@ TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSprin
     info.radius_max = radius_max;
     info.radius_min = radius_min;
     info.dt_auto = scene.time.dt_auto;
-    const auto& contacts = scene.contacts;
+    // The contacts' stiffer mode: the normal spring, or with friction the tangential one.
+    ContactSettings contacts = scene.contacts;
+    std::tie(contacts.stiffness, contacts.damping) = stiffestMode(contacts.stiffness, contacts.damping, contacts.tangential);
     const double inf = std::numeric_limits<double>::infinity();
 
     double t_c = inf;

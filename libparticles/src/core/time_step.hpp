@@ -7,10 +7,14 @@
 //                  wall beside it max(6k, 3k + k_wall)/m; the dashpots scale with the springs, so
 //                  the top mode has ζ_top = ζ_pair·ω_max/ω_pair; stable while
 //                  ω_max·dt < 2(√(1+ζ_top²) − ζ_top)  (§1.2, Schur–Cohn for this scheme)
+//   friction       the tangential mode of a solid disk (I = ½ m r²) has the stiffness
+//                  k_t·(1 + m r²/I) = 3·k_t and the damping 3·c_t (docs/numerics.md §7): the
+//                  rules take whichever of it and the normal mode is stiffer (stiffestMode())
 //   auto           dt = min(t_c/50, 0.3·dt_crit)       (§1.4: contact switching pumps energy in
 //                  well below the linear limit: 0.3 keeps it within ~1 %)
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "particles/scene.hpp"
@@ -30,6 +34,10 @@ struct ObstacleSpring {
     double damping = 0.0;   ///< (unit: N·s/m)
     const char* governing = "wall"; ///< TimeStepInfo::governing when it sets t_c
 };
+
+/// The spring (stiffness, damping) of the stiffer of the normal mode (k, c) and, with friction,
+/// the tangential mode (3·k_t, 3·c_t): with the automatic k_t = k/3 and c_t = c/3 the two are equal.
+std::pair<double, double> stiffestMode(double stiffness, double damping, const FrictionSettings& friction);
 
 /// Fills dt, t_c, steps per contact, dt_crit and the ceiling, from the disk contacts and the
 /// obstacles. When the scene's dt is set and above the stable limit, throws ConfigError (unless

@@ -1,6 +1,7 @@
 #include "effects/contacts.hpp"
 
 #include "core/text.hpp"
+#include "physics/tangential_spring.hpp"
 
 namespace particles::detail {
 
@@ -11,6 +12,16 @@ std::string describeContacts(const ContactSettings& c, const NumericsSettings& n
            (listed ? std::string("over the neighbour list, each disk its own sum in partner-id order")
                    : std::to_string(grid.stripeCount()) + " stripes of " + std::to_string(grid.stripeWidth()) +
                          " columns along " + (grid.uIsX() ? "x" : "y") + ", two colours");
+}
+
+} // namespace particles::detail
+
+namespace particles::detail {
+
+std::string describeFriction(const FrictionSettings& f, double stiffness, double damping) {
+    return "friction mu = " + num(f.friction) + ", tangential k_t = " + num(f.stiffnessFor(stiffness)) +
+           (f.tangential_stiffness_auto ? " (k/3)" : "") + ", c_t = " + num(f.dampingFor(damping)) +
+           (f.tangential_damping_auto ? " (c/3)" : "");
 }
 
 } // namespace particles::detail

@@ -27,6 +27,7 @@
 #include "grid/hash_grid.hpp"
 #include "grid/neighbour_list.hpp"
 #include "particles/executor.hpp"
+#include "particles/simulation.hpp"
 
 namespace particles::detail {
 
@@ -109,6 +110,10 @@ struct EffectContext {
     /// The contacts' Verlet list (grid/neighbour_list.hpp), current for these positions; null
     /// when the contacts walk the grid itself (contacts.neighbour_list = false, impulse response).
     const NeighbourList* neighbours = nullptr;
+    /// This force evaluation ends a step of the run: contact histories (the tangential slip)
+    /// advance. False for the start, relaxation and a state edit, which evaluate the forces of a
+    /// state without time passing (LAMMPS's setup, shearupdate = 0).
+    bool advances = false;
 };
 
 /// What observables and diagnostics see: the same, read-only.
@@ -146,6 +151,17 @@ public:
     virtual TaskOverlap takeDeepest() { return {}; }
     /// Names what overlaps in o for the warning: "particles 3 and 7", "particle 3 and a wall".
     virtual std::string whoOverlaps(const ObserveContext<Real, Pos>&, const TaskOverlap&) const { return {}; }
+
+    // --- state kept per listed pair (the tangential slip), carried across list rebuilds
+    /// The neighbour list is about to be rebuilt, or the slots to change (a removal): keep the
+    /// per-pair state by particle ids. A second call before takePairState() keeps the first.
+    virtual void holdPairState(const ObserveContext<Real, Pos>&) {}
+    /// The list was rebuilt: put the held state onto its pairs (zero for the pairs not held).
+    virtual void takePairState(const ObserveContext<Real, Pos>&) {}
+    /// The per-pair state of the current list, by particle ids, into a checkpoint.
+    virtual void savePairState(const ObserveContext<Real, Pos>&, Checkpoint&) const {}
+    /// A checkpoint's per-pair state, held for the takePairState() after the restore's rebuild.
+    virtual void loadPairState(const Checkpoint&) {}
 };
 
 } // namespace particles::detail

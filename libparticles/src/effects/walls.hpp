@@ -12,6 +12,7 @@
 #include "effects/effect.hpp"
 #include "particles/scene.hpp"
 #include "physics/spring_damper.hpp"
+#include "physics/tangential_spring.hpp"
 
 namespace particles::detail {
 
@@ -30,10 +31,19 @@ class WallsEffect final : public Effect<Real, Pos> {
 public:
     WallsEffect(const WallSettings& settings, std::array<double, 2> world_size)
         : m_settings(settings), m_world(world_size),
-          m_law{static_cast<Real>(settings.stiffness), static_cast<Real>(settings.damping), settings.clamp} {}
+          m_law{static_cast<Real>(settings.stiffness), static_cast<Real>(settings.damping), settings.clamp},
+          m_friction(settings.tangential.enabled()),
+          m_tangential{static_cast<Real>(settings.tangential.stiffnessFor(settings.stiffness)),
+                       static_cast<Real>(settings.tangential.dampingFor(settings.damping)),
+                       static_cast<Real>(settings.tangential.friction)} {}
 
     const char* name() const override { return "walls"; }
-    std::string describe(const HashGrid*) const override { return describeWalls(m_settings); }
+    std::string describe(const HashGrid*) const override {
+        return describeWalls(m_settings) +
+               (m_friction ? "; " + describeFriction(m_settings.tangential, m_settings.stiffness, m_settings.damping) +
+                                 ", slip kept per disk and wall"
+                           : "");
+    }
     double relaxStiffness() const override { return m_settings.stiffness; }
 
     void apply(EffectContext<Real, Pos>& ctx) override {
@@ -41,11 +51,14 @@ public:
         const VelocitySource<Real> source = ctx.velocity;
         const Pos W = static_cast<Pos>(m_world[0]), H = static_cast<Pos>(m_world[1]);
         const auto sides = m_settings.sides;
+        const Real dt = static_cast<Real>(ctx.dt);
+        const bool advances = ctx.advances;
         auto wall = [&](std::size_t i, Real& best) {
             const Real r = p.radius[i], im = p.inv_mass[i];
             // v_n is the disk's velocity along the wall's inward normal.
             const Real vx = source.x[i] * source.scale, vy = source.y[i] * source.scale;
             const auto gaps = wallGaps<Real>(p.x[i], p.y[i], W, H);
+            if (m_friction) return frictionalWall(p, i, r, im, vx, vy, gaps, dt, advances, best);
             if (sides[0] && gaps[0] < r) p.ax[i] += m_law.force(r - gaps[0], vx) * im;
             if (sides[1] && gaps[1] < r) p.ax[i] -= m_law.force(r - gaps[1], -vx) * im;
             if (sides[2] && gaps[2] < r) p.ay[i] += m_law.force(r - gaps[2], vy) * im;
@@ -89,6 +102,7 @@ public:
 
     EnergySums energy(const ObserveContext<Real, Pos>& ctx) const override {
         const SpringDamper<double> law{m_settings.stiffness, m_settings.damping, m_settings.clamp};
+        const double k_t = m_settings.tangential.stiffnessFor(m_settings.stiffness);
         const std::size_t n = ctx.store.size();
         return sumOverTasks(ctx.executor, std::max(1, chunkCount(n)), [&](int chunk) {
             EnergySums e;
@@ -100,7 +114,8 @@ public:
                     if (!m_settings.sides[side]) continue;
                     const double delta = r - gaps[side];
                     if (delta > 0) {
-                        e.potential += law.energy(delta);
+                        const double xi = m_friction ? static_cast<double>(ctx.store.wall_slip[side][i]) : 0.0;
+                        e.potential += law.energy(delta) + (m_friction ? 0.5 * k_t * xi * xi : 0.0);
                         e.max_overlap = std::max(e.max_overlap, delta);
                     }
                 }
@@ -129,9 +144,38 @@ public:
     }
 
 private:
+    /// The inward normals of the left, right, bottom and top wall.
+    static constexpr Real kInward[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+
+    /// A disk against the walls with friction: the wall is the pair's second body (infinite
+    /// mass, at rest), n = −N from the disk to it and t = (−n_y, n_x), so the slip speed is
+    /// −v·t − r·ω and the disk feels f_n·N − f_t·t and the torque −r·f_t (docs/numerics.md §7).
+    void frictionalWall(ParticleStore<Real, Pos>& p, std::size_t i, Real r, Real im, Real vx, Real vy,
+                        const std::array<Real, 4>& gaps, Real dt, bool advances, Real& best) const {
+        for (int k = 0; k < 4; ++k) {
+            if (!m_settings.sides[k]) continue;
+            best = std::max(best, r - gaps[k]);
+            Real& slip = p.wall_slip[k][i];
+            if (!(gaps[k] < r)) {
+                slip = Real(0);
+                continue;
+            }
+            const Real Nx = kInward[k][0], Ny = kInward[k][1];
+            const Real tx = Ny, ty = -Nx;
+            const Real f_n = m_law.force(r - gaps[k], vx * Nx + vy * Ny);
+            const Real v_t = -(vx * tx + vy * ty) - r * p.omega[i];
+            const Real f_t = m_tangential.force(slip, v_t, f_n, dt, advances);
+            p.ax[i] += (f_n * Nx - f_t * tx) * im;
+            p.ay[i] += (f_n * Ny - f_t * ty) * im;
+            p.torque[i] -= r * f_t;
+        }
+    }
+
     WallSettings m_settings;
     std::array<double, 2> m_world;
     SpringDamper<Real> m_law;
+    bool m_friction;
+    TangentialSpring<Real> m_tangential;
     std::vector<TaskOverlap> m_deepest; // per stripe (with a grid) or per chunk
 };
 

@@ -103,9 +103,10 @@
 #include <utility>
 #include <vector>
 
+#include "io/checkpoint_friction.hpp"
+#include "io/h5md_time_series.hpp"
 #include "io/hdf5_create.hpp"
 #include "io/hdf5_handle.hpp"
-#include "io/h5md_time_series.hpp"
 #include "particles/version.hpp"
 
 namespace particles {
@@ -202,6 +203,21 @@ std::string authorName() {
 
 // --- resume helpers ----------------------------------------------------------------------------
 
+/// The friction arrays a file's checkpoint slots were created with (io/checkpoint_friction.hpp).
+std::vector<detail::FrictionArray> frictionArraysOf(const Hdf5Context& context, hid_t f, hsize_t particle_count) {
+    std::vector<detail::FrictionArray> out;
+    for (const char* name : detail::kFrictionCheckpointDatasets) {
+        const std::string path = std::string(detail::kCheckpointSlots[0]) + "/" + name;
+        if (detail::objectKind(f, path) != H5I_DATASET) continue;
+        const Dataset dataset = openDataset(context, f, path);
+        const auto dims = detail::dimensions(context, dataset.get(), path);
+        if (dims.size() != 1 || particle_count == 0 || dims[0] % particle_count != 0)
+            context.invalid("'" + path + "' does not hold a whole number of values per particle");
+        out.push_back({name, static_cast<std::size_t>(dims[0] / particle_count)});
+    }
+    return out;
+}
+
 [[noreturn]] void noCheckpoint(const Hdf5Context& context) {
     throw IoError("'" + context.path() + "' has no checkpoint: not written by `particles run`?");
 }
@@ -211,9 +227,11 @@ std::string authorName() {
 class FileWriter final : public H5mdWriter {
 public:
     FileWriter(Hdf5Context context, File file, hsize_t particle_count, std::int64_t frames,
-               std::vector<TimeSeries> series, int committed_slot, std::optional<ThreeDLayout> three_d = {})
+               std::vector<TimeSeries> series, int committed_slot, std::optional<ThreeDLayout> three_d,
+               std::vector<detail::FrictionArray> friction)
         : m_context(std::move(context)), m_file(std::move(file)), m_particle_count(particle_count),
-          m_frames(frames), m_series(std::move(series)), m_slot(committed_slot), m_three_d(std::move(three_d)) {}
+          m_frames(frames), m_series(std::move(series)), m_slot(committed_slot), m_three_d(std::move(three_d)),
+          m_friction(std::move(friction)) {}
 
     ~FileWriter() override {
         detail::ErrorPrintingOff quiet;
@@ -305,6 +323,16 @@ public:
         for (std::size_t a = 0; a < arrays.size(); ++a)
             putArray(slot, kCheckpointArrays[a], H5T_NATIVE_DOUBLE,
                      padded(*arrays[a], std::numeric_limits<double>::quiet_NaN()).data());
+        // With friction, ω, torques and slips (io/checkpoint_friction.hpp), packed to the file's layout.
+        if (m_friction.empty() && !checkpoint.omega.empty())
+            m_context.invalid("a checkpoint with rotation for a trajectory created without its arrays");
+        if (!m_friction.empty()) {
+            std::string error;
+            const auto friction = detail::packFriction(checkpoint, m_friction, m_particle_count, error);
+            if (!error.empty()) m_context.invalid(error);
+            for (std::size_t a = 0; a < m_friction.size(); ++a)
+                putArray(slot, m_friction[a].name, H5T_NATIVE_DOUBLE, friction[a].data(), m_friction[a].per_disk);
+        }
         if (presence()) {
             const Group group(m_context.check(H5Gopen2(m_file.get(), slot.c_str(), H5P_DEFAULT), "open group", slot));
             const auto count = static_cast<std::int64_t>(n);
@@ -427,10 +455,10 @@ private:
                   value_type, value);
     }
 
-    /// Overwrites <slot>/<name>, a dataset of N values created (and allocated) with the file.
-    void putArray(const std::string& slot, const char* name, hid_t memory_type, const void* data) {
+    /// Overwrites <slot>/<name>, a dataset of N × per_disk values created (and allocated) with the file.
+    void putArray(const std::string& slot, const char* name, hid_t memory_type, const void* data, hsize_t per_disk = 1) {
         const std::string path = slot + "/" + name;
-        const hsize_t n = m_particle_count;
+        const hsize_t n = m_particle_count * per_disk;
         const Dataset dataset = openDataset(m_context, m_file.get(), path);
         const auto dims = detail::dimensions(m_context, dataset.get(), path);
         if (dims.size() != 1 || dims[0] != n)
@@ -493,7 +521,9 @@ private:
     std::vector<TimeSeries> m_series;  // seriesPaths()'s: position, velocity, observables[, present, outflow]
     int m_slot = -1;                   // the committed checkpoint slot, -1 before the first
     haddr_t m_reserved_end = 0;        // the file's blocks are allocated up to here (reserveFrameSpace)
-    std::optional<ThreeDLayout> m_three_d; // output.h5md_layout = "3d"
+    std::optional<ThreeDLayout> m_three_d;
+    std::vector<detail::FrictionArray> m_friction; // the slots' friction arrays (none without friction)
+// output.h5md_layout = "3d"
 };
 
 /// The series in the order FileWriter::writeFrame() fills them: position, velocity, the four real
@@ -601,6 +631,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     // Per-particle constants, id order.
     const hsize_t count = n;
+    const auto friction = detail::frictionArrays(parameters.rotation, parameters.wall_friction, parameters.contact_slots);
     {
         std::vector<std::int64_t> ids(n);
         for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int64_t>(i);
@@ -702,6 +733,14 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
                                                                dataset_create.get(), H5P_DEFAULT),
                                                     "create dataset", path));
             }
+            for (const detail::FrictionArray& a : friction) {
+                const std::string path = std::string(slot) + "/" + a.name;
+                const hsize_t values = count * a.per_disk;
+                const Dataspace array_space = simpleSpace(context, 1, &values);
+                const Dataset dataset(context.check(H5Dcreate2(f, path.c_str(), H5T_IEEE_F64LE, array_space.get(),
+                                                               H5P_DEFAULT, dataset_create.get(), H5P_DEFAULT),
+                                                    "create dataset", path));
+            }
         }
         for (const char* name : detail::kCheckpointDatasets) {
             const std::string target = std::string(kCurrentLink) + "/" + name;
@@ -712,7 +751,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series), -1,
-                                        std::move(three_d));
+                                        std::move(three_d), std::move(friction));
 }
 
 std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
@@ -807,7 +846,8 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     }
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     return std::make_unique<FileWriter>(std::move(context), std::move(file), particle_count,
-                                        static_cast<std::int64_t>(kept), std::move(series), slot, std::move(three_d));
+                                        static_cast<std::int64_t>(kept), std::move(series), slot, std::move(three_d),
+                                        frictionArraysOf(context, f, particle_count));
 }
 
 } // namespace particles

@@ -503,6 +503,9 @@ inline constexpr const char* kCheckpointGroup = "/checkpoint";
 inline constexpr std::array<const char*, 2> kCheckpointSlots{"/checkpoint/slot0", "/checkpoint/slot1"};
 inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",      "dx",      "dy",
                                                                 "ax", "ay", "radius", "inv_mass"};
+/// The slot arrays that exist only with friction (io/checkpoint_friction.hpp), when the file has them.
+inline constexpr std::array<const char*, 5> kFrictionCheckpointDatasets{"omega", "torque", "wall_slip",
+                                                                        "contact_partner", "contact_slip"};
 /// The overlap monitor's record (Checkpoint::overlap) on each slot, beside @step: float64
 /// @overlap_deepest, @overlap_warned (unit: m), int64 @overlap_deepest_step, @overlap_steps_over.
 /// Slots of earlier files lack them: they read as zero (the monitor starts afresh).
@@ -558,6 +561,12 @@ inline int readableCheckpointSlot(const Hdf5Context& context, hid_t file, std::s
         const std::string base = kCheckpointSlots[static_cast<std::size_t>(candidate)];
         for (const char* name : kCheckpointDatasets) {
             const std::string path = base + "/" + name;
+            const Dataset dataset(context.check(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset", path));
+            static_cast<void>(readAll<double>(context, dataset.get(), H5T_NATIVE_DOUBLE, path));
+        }
+        for (const char* name : kFrictionCheckpointDatasets) {
+            const std::string path = base + "/" + name;
+            if (objectKind(file, path) != H5I_DATASET) continue;
             const Dataset dataset(context.check(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset", path));
             static_cast<void>(readAll<double>(context, dataset.get(), H5T_NATIVE_DOUBLE, path));
         }

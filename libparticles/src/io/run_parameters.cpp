@@ -3,7 +3,17 @@
 
 #include "particles/h5md.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace particles {
+
+int frictionContactSlots(double radius_min, double radius_max) {
+    const double small = 0.9 * radius_min;
+    const double around = 3.141592653589793 / std::asin(small / (radius_max + small));
+    return static_cast<int>(std::min(64.0, 1.0 + std::floor(around)));
+}
 
 RunParameters runParameters(const Scene& scene, const Simulation& sim, const Executor& executor,
                             std::vector<BuildField> build_info) {
@@ -16,6 +26,19 @@ RunParameters runParameters(const Scene& scene, const Simulation& sim, const Exe
     parameters.storage = frameStorage(scene.output);
     parameters.presence = scene.hasOpenSides();
     parameters.build_info = std::move(build_info);
+    const bool contact_friction = scene.contacts.enabled && scene.contacts.tangential.enabled();
+    parameters.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
+    parameters.rotation = contact_friction || parameters.wall_friction;
+    if (contact_friction) {
+        const ParticleConstants constants = sim.constants();
+        double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;
+        for (const double r : constants.radius) {
+            if (!std::isfinite(r)) continue;
+            r_min = std::min(r_min, r);
+            r_max = std::max(r_max, r);
+        }
+        parameters.contact_slots = r_max > 0.0 ? frictionContactSlots(r_min, r_max) : 1;
+    }
     return parameters;
 }
 

@@ -1,10 +1,12 @@
 // [contacts]: the disk-disk spring-dashpot; the table's presence enables it.
+#include "io/scene/friction_keys.hpp"
 #include "io/scene/scene_tables.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "overlap_warning", "neighbour_list", "skin"};
+constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "overlap_warning", "neighbour_list", "skin",
+                                      "friction",  "tangential_stiffness", "tangential_damping"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "contacts");
@@ -25,6 +27,7 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
             in.fail(n, t.path("skin"), "expected a length >= 0 in m or \"auto\", got " + describeType(*n));
         if (!c.skin_auto) c.skin = in.nonNegative(*n, t.path("skin"));
     }
+    readFriction(in, t, c.tangential);
 }
 
 void write(TomlWriter& out, const Scene& scene) {
@@ -39,6 +42,7 @@ void write(TomlWriter& out, const Scene& scene) {
         out.string("skin", "auto");
     else
         out.real("skin", scene.contacts.skin);
+    writeFriction(out, scene.contacts.tangential);
 }
 
 } // namespace

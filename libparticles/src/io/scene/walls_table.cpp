@@ -1,12 +1,14 @@
 // [walls]: the world's edges as spring-dashpot contacts, on some or all sides; the table's
 // presence enables them.
+#include "io/scene/friction_keys.hpp"
 #include "io/scene/scene_tables.hpp"
 #include "io/scene/sides.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "sides"};
+constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "sides",
+                                      "friction",  "tangential_stiffness", "tangential_damping"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "walls");
@@ -20,6 +22,7 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
     if (const toml::node* n = t.get("clamp")) w.clamp = in.boolean(*n, t.path("clamp"));
     if (const toml::node* n = t.get("sides"))
         w.sides = readSides(in, *n, t.path("sides"), "must name at least one side; omit [walls] instead");
+    readFriction(in, t, w.tangential);
     // A side is a wall or open (world.open), not both: world is read first (scene_tables.cpp).
     for (std::size_t s = 0; s < 4; ++s) {
         if (!(w.sides[s] && scene.open_sides[s])) continue;
@@ -37,6 +40,7 @@ void write(TomlWriter& out, const Scene& scene) {
     out.real("damping", scene.walls.damping);
     out.boolean("clamp", scene.walls.clamp);
     out.list("sides", sideNames(scene.walls.sides), [](std::string_view s) { return quoteTomlString(s); });
+    writeFriction(out, scene.walls.tangential);
 }
 
 } // namespace

@@ -576,6 +576,46 @@ TEST_F(Cli, ResumeWithFrictionContinuesBitForBit) {
     EXPECT_GT(c.contact_a.size(), 100u);
 }
 
+TEST_F(Cli, ResumeOfTheFrictionalInclineContinuesBitForBit) {
+    // A packed block dropped onto a tilted segment floor, with friction on the disks, the box
+    // walls and the segment: the segment slips (segment_key, segment_slip) go through the file's
+    // checkpoint too.
+    const std::string file = scene("incline.toml", R"([world]
+size = [30.0, 20.0]
+
+[[particles]]
+count = 200
+radius = [0.4, 0.5]
+spawn = "hex"
+spacing = 0.95
+region = [2.0, 2.0, 28.0, 10.0]
+velocity = [0.0, -5.0]
+seed = 4
+
+[gravity]
+acceleration = [0.0, -9.81]
+
+[contacts]
+stiffness = 1e4
+damping = 2.0
+
+[walls]
+stiffness = 1e4
+damping = 2.0
+
+[[segments]]
+from = [0.0, 1.0]
+to = [30.0, 1.5]
+stiffness = 1e4
+damping = 2.0
+)");
+    checkResumeContinuesBitForBit(*this, file,
+                                  " --set contacts.friction=0.5 --set walls.friction=0.5 --set segments[0].friction=0.5");
+    const Checkpoint c = readResumeData(path("B.h5")).checkpoint;
+    EXPECT_EQ(c.segment_key.size(), 4 * c.id.size());
+    EXPECT_NE(std::count_if(c.segment_key.begin(), c.segment_key.end(), [](double k) { return k == 1.0; }), 0);
+}
+
 // `run SCENE --resume FILE` is accepted when SCENE is the scene stored in FILE: run_command.cpp
 // compares the physics of the two (comments, output and render settings left out, so a first run
 // with --every K resumes with its scene) and refuses a different one.

@@ -81,6 +81,47 @@ TEST(Friction, DiskSlidesAndSpinsUpBelowTheRollingFriction) {
     EXPECT_NEAR(-(b.omega - a.omega) / (2.0 * mu * kG * std::cos(theta)), 1.0, 5e-3);
 }
 
+/// The same disk on a segment wall inclined at theta (the issue's own incline), released at rest
+/// at its equilibrium overlap 250 m up the slope; gravity straight down.
+std::string diskOnSegmentIncline(double theta, double mu) {
+    const double k = 1e5, m = kPi, c = 2.0 * 0.5 * std::sqrt(k * m);
+    const double ex = std::cos(theta), ey = std::sin(theta), delta = m * kG * std::cos(theta) / k;
+    const double px = 20.0 + 250.0 * ex, py = 20.0 + 250.0 * ey;
+    std::ostringstream s;
+    s.precision(17);
+    s << "[world]\nsize = [400.0, 200.0]\n[time]\ndt = \"auto\"\nprecision = \"float64\"\n"
+      << "[[particles]]\nspawn = \"list\"\npositions = [[" << px - (1.0 - delta) * ey << ", " << py + (1.0 - delta) * ex
+      << "]]\nradius = 1.0\ndensity = 1.0\n[gravity]\nacceleration = [0.0, " << -kG << "]\n"
+      << "[[segments]]\nfrom = [20.0, 20.0]\nto = [" << 20.0 + 300.0 * ex << ", " << 20.0 + 300.0 * ey
+      << "]\nstiffness = " << k << "\ndamping = " << c << "\n";
+    s.precision(6);
+    s << "friction = " << mu << "\n";
+    return s.str();
+}
+
+TEST(Friction, DiskRollsDownA30DegreeSegmentWithoutSlipping) {
+    // The validation 1 on a segment wall: a = (2/3)·g·sin θ along the slope, ω = v/r
+    // (rolling down to the left: counter-clockwise).
+    const double theta = kPi / 6;
+    TestWorld w = makeWorld(diskOnSegmentIncline(theta, 0.5));
+    auto speedAt = [&](double t) {
+        w->advance(static_cast<std::int64_t>(std::llround((t - w->time()) / w->dt())));
+        Snapshot s;
+        w->snapshot(s);
+        return std::array<double, 2>{std::hypot(s.velocity[0], s.velocity[1]), s.angular_velocity[0]};
+    };
+    const auto a = speedAt(0.5), b = speedAt(1.5);
+    EXPECT_NEAR((b[0] - a[0]) / (2.0 / 3.0 * kG * std::sin(theta)), 1.0, 5e-3);
+    EXPECT_NEAR(b[1] * 1.0 / b[0], 1.0, 5e-3);
+    // Frictionless, the same disk slides at g·sin θ and does not turn.
+    TestWorld slide = makeWorld(diskOnSegmentIncline(theta, 0.0));
+    slide->advance(static_cast<std::int64_t>(std::llround(1.0 / slide->dt())));
+    Snapshot s;
+    slide->snapshot(s);
+    EXPECT_NEAR(std::hypot(s.velocity[0], s.velocity[1]) / (kG * std::sin(theta) * slide->time()), 1.0, 5e-3);
+    EXPECT_TRUE(s.angular_velocity.empty());
+}
+
 TEST(Friction, FrictionlessWallsLeaveTheDiskWithoutRotation) {
     // friction = 0 is the frictionless scene: no rotation is carried at all, and it slides at
     // g·sin θ.

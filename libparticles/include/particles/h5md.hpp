@@ -75,6 +75,8 @@ struct RunParameters {
     /// with contacts.friction `contact_partner` and `contact_slip` (contact_slots per disk).
     bool rotation = false;
     bool wall_friction = false; ///< walls.friction > 0: the slots hold `wall_slip`
+    /// A segment wall has friction: the slots hold `segment_key` and `segment_slip`, 4 per disk.
+    bool segment_friction = false;
     /// The slipping contacts a checkpoint can hold per disk (under the disk of lower id): the
     /// most disks of the scene's smallest radius that fit around one of its largest, plus one
     /// (frictionContactSlots()); 0 without contacts.friction.

@@ -103,6 +103,10 @@ struct Checkpoint {
     /// walls.friction only: the tangential slip against the left, right, bottom and top wall,
     /// four per slot (unit: m).
     std::vector<double> wall_slip;
+    /// Segment walls with friction only: the segments (index + 1; 0 = none) each slot holds a
+    /// slip against, four per slot, and those slips (unit: m).
+    std::vector<double> segment_key;
+    std::vector<double> segment_slip; ///< the slip against segment_key's segment, four per slot (unit: m)
     /// contacts.friction only: the tangential slip of each disk pair in contact, keyed by the
     /// two particle ids (contact_a < contact_b) (unit: m); pairs of zero slip are left out.
     std::vector<std::int64_t> contact_a;

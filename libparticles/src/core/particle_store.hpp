@@ -14,6 +14,8 @@
 //   omega    angular velocity (unit: rad/s), lagged like d/dt: the ω of the step just taken
 //   torque   from contacts and walls (unit: N·m), consumed by integrate as ax, ay are
 //   wall_slip the tangential slip ξ against each of the four walls (unit: m), walls.friction only
+//   segment_key, segment_slip  up to kSegmentSlots segments a disk holds a slip against: the
+//            segment's index + 1 (0: free; exact in float below 2^24 segments) and ξ (unit: m)
 // The slots are reordered by grid cell now and then for locality; ids never change.
 // The kernel data (x…inv_mass) is kept apart from the bookkeeping (id maps), as Box2D keeps its
 // b2BodyState apart from b2Body.
@@ -24,6 +26,9 @@
 
 namespace particles::detail {
 
+/// Segment contacts whose slip a disk keeps at once (a hopper's corner is two).
+inline constexpr std::size_t kSegmentSlots = 4;
+
 template <class Real, class Pos = Real>
 struct ParticleStore {
     std::vector<Pos> x, y;
@@ -32,8 +37,10 @@ struct ParticleStore {
     std::vector<std::uint32_t> index_of_id;
     std::vector<Real> omega, torque;
     std::array<std::vector<Real>, 4> wall_slip; // left, right, bottom, top
-    bool rotating = false;      ///< omega and torque exist (friction somewhere)
-    bool wall_friction = false; ///< wall_slip exists
+    std::array<std::vector<Real>, kSegmentSlots> segment_key, segment_slip;
+    bool rotating = false;         ///< omega and torque exist (friction somewhere)
+    bool wall_friction = false;    ///< wall_slip exists
+    bool segment_friction = false; ///< segment_key and segment_slip exist
 
     std::size_t size() const { return x.size(); }
 
@@ -45,6 +52,10 @@ struct ParticleStore {
         index_of_id.assign(n, 0);
         for (auto* v : {&omega, &torque}) v->assign(rotating ? n : 0, Real(0));
         for (auto& v : wall_slip) v.assign(wall_friction ? n : 0, Real(0));
+        for (std::size_t k = 0; k < kSegmentSlots; ++k) {
+            segment_key[k].assign(segment_friction ? n : 0, Real(0));
+            segment_slip[k].assign(segment_friction ? n : 0, Real(0));
+        }
     }
 
     /// f(array) for each per-slot array that exists only with friction (reorder, compaction).
@@ -56,10 +67,15 @@ struct ParticleStore {
         }
         if (wall_friction)
             for (auto& v : wall_slip) f(v);
+        if (segment_friction)
+            for (std::size_t k = 0; k < kSegmentSlots; ++k) {
+                f(segment_key[k]);
+                f(segment_slip[k]);
+            }
     }
 
     std::size_t bytes() const {
-        const std::size_t optional = (rotating ? 2 : 0) + (wall_friction ? 4 : 0);
+        const std::size_t optional = (rotating ? 2 : 0) + (wall_friction ? 4 : 0) + (segment_friction ? 2 * kSegmentSlots : 0);
         return size() * (2 * sizeof(Pos) + (6 + optional) * sizeof(Real) + 2 * sizeof(std::uint32_t));
     }
 };

@@ -17,6 +17,7 @@ std::size_t bytesPerParticle(const Scene& scene) {
     if (scene.contacts.enabled) b += ContactsEffect<float, float, SqrtMode::Exact, false>::bytesPerParticle(real, pos, usesNeighbourList(scene));
     if (rotates(scene)) b += 2 * real; // omega, torque
     if (scene.walls.enabled && scene.walls.tangential.enabled()) b += 4 * real; // a slip per wall
+    if (hasSegmentFriction(scene)) b += 2 * kSegmentSlots * real;               // segment keys and slips
     // The slip and the tangential force per pair (about half kPlannedEntries pairs per disk).
     if (scene.contacts.enabled && scene.contacts.tangential.enabled())
         b += (ContactsEffect<float, float, SqrtMode::Exact, false>::kPlannedEntries * 2 * real + 1) / 2;
@@ -24,7 +25,9 @@ std::size_t bytesPerParticle(const Scene& scene) {
 }
 
 void checkFriction(const Scene& scene) {
-    for (const FrictionSettings* f : {&scene.contacts.tangential, &scene.walls.tangential}) {
+    std::vector<const FrictionSettings*> all{&scene.contacts.tangential, &scene.walls.tangential};
+    for (const SegmentWall& w : scene.segments) all.push_back(&w.tangential);
+    for (const FrictionSettings* f : all) {
         if (!f->enabled()) continue;
         const std::string at = f->where.str() + ": ";
         if (scene.numerics.integrator == Integrator::VelocityVerlet)
@@ -49,7 +52,10 @@ std::vector<ObstacleSpring> obstacleSprings(const Scene& scene) {
         const auto [k, c] = stiffestMode(scene.walls.stiffness, scene.walls.damping, scene.walls.tangential);
         springs.push_back({k, c, "wall"});
     }
-    for (const SegmentWall& w : scene.segments) springs.push_back({w.stiffness, w.damping, "segment wall"});
+    for (const SegmentWall& w : scene.segments) {
+        const auto [k, c] = stiffestMode(w.stiffness, w.damping, w.tangential);
+        springs.push_back({k, c, "segment wall"});
+    }
     return springs;
 }
 

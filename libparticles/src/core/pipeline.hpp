@@ -52,11 +52,18 @@ inline double neighbourSkin(const Scene& scene, double radius_max) {
     return scene.contacts.skin_auto ? kAutoSkinDiameters * 2.0 * radius_max : scene.contacts.skin;
 }
 
+/// Whether some segment wall has friction (the disks then keep a slip per segment they touch).
+inline bool hasSegmentFriction(const Scene& scene) {
+    for (const SegmentWall& w : scene.segments)
+        if (w.tangential.enabled()) return true;
+    return false;
+}
+
 /// Whether the disks rotate: friction on contacts or walls gives them torques (docs/numerics.md
 /// §7). Without it no disk carries ω, torque or slip.
 inline bool rotates(const Scene& scene) {
     return (scene.contacts.enabled && scene.contacts.tangential.enabled()) ||
-           (scene.walls.enabled && scene.walls.tangential.enabled());
+           (scene.walls.enabled && scene.walls.tangential.enabled()) || hasSegmentFriction(scene);
 }
 
 /// Throws ConfigError when the scene's friction cannot run with its other settings.

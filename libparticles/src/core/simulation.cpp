@@ -99,6 +99,7 @@ public:
         checkFriction(scene);
         m_store.rotating = rotates(scene);
         m_store.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
+        m_store.segment_friction = hasSegmentFriction(scene);
         m_form = makeStateForm<Real, Pos>(scene.numerics);
         m_effects = buildEffects<Real, Pos>(scene);
         m_has_grid = needsGrid(scene);
@@ -367,10 +368,15 @@ public:
             out.omega.clear();
             out.torque.clear();
         }
-        out.wall_slip.assign(m_store.wall_friction ? 4 * n : 0, 0.0);
-        if (m_store.wall_friction)
-            for (std::size_t i = 0; i < n; ++i)
-                for (std::size_t k = 0; k < 4; ++k) out.wall_slip[4 * i + k] = m_store.wall_slip[k][i];
+        const auto interleave = [n](bool on, const auto& arrays, std::vector<double>& to) {
+            const std::size_t per = arrays.size();
+            to.assign(on ? per * n : 0, 0.0);
+            for (std::size_t i = 0; i < n && on; ++i)
+                for (std::size_t k = 0; k < per; ++k) to[per * i + k] = arrays[k][i];
+        };
+        interleave(m_store.wall_friction, m_store.wall_slip, out.wall_slip);
+        interleave(m_store.segment_friction, m_store.segment_key, out.segment_key);
+        interleave(m_store.segment_friction, m_store.segment_slip, out.segment_slip);
         out.contact_a.clear();
         out.contact_b.clear();
         out.contact_slip.clear();
@@ -429,6 +435,11 @@ public:
                 }
                 if (m_store.wall_friction)
                     for (std::size_t k = 0; k < 4; ++k) m_store.wall_slip[k][i] = static_cast<Real>(c.wall_slip[4 * i + k]);
+                if (m_store.segment_friction)
+                    for (std::size_t k = 0; k < kSegmentSlots; ++k) {
+                        m_store.segment_key[k][i] = static_cast<Real>(c.segment_key[kSegmentSlots * i + k]);
+                        m_store.segment_slip[k][i] = static_cast<Real>(c.segment_slip[kSegmentSlots * i + k]);
+                    }
             }
             for (std::size_t i = 0; i < n; ++i) form.refresh(m_store, i, m_dt);
         });
@@ -535,6 +546,13 @@ private:
         expect("omega", c.omega.size(), m_store.rotating ? n : 0);
         expect("torque", c.torque.size(), m_store.rotating ? n : 0);
         expect("wall_slip", c.wall_slip.size(), m_store.wall_friction ? 4 * n : 0);
+        expect("segment_key", c.segment_key.size(), m_store.segment_friction ? kSegmentSlots * n : 0);
+        expect("segment_slip", c.segment_slip.size(), m_store.segment_friction ? kSegmentSlots * n : 0);
+        const double segments = static_cast<double>(m_scene.segments.size());
+        for (const double key : c.segment_key)
+            if (!(key >= 0.0 && key <= segments && key == std::floor(key)))
+                throw ConfigError("checkpoint segment_key " + num(key) + " is not a segment of the scene (1.." +
+                                  num(segments) + ") or 0");
         expect("contact_b", c.contact_b.size(), c.contact_a.size());
         expect("contact_slip", c.contact_slip.size(), c.contact_a.size());
         for (std::size_t k = 0; k < c.contact_a.size(); ++k) {
@@ -546,7 +564,7 @@ private:
                                   ") is not a pair of ids a < b of 0.." + std::to_string(m_total - 1) +
                                   " in increasing order with a finite slip");
         }
-        for (const auto* v : {&c.omega, &c.torque, &c.wall_slip})
+        for (const auto* v : {&c.omega, &c.torque, &c.wall_slip, &c.segment_slip})
             for (const double x : *v)
                 if (!std::isfinite(x)) throw ConfigError("checkpoint rotation or wall slip holds a value that is not finite");
     }

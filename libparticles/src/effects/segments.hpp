@@ -14,6 +14,12 @@
 // r_max (plus half a cell diagonal) of it, so a disk tests only the segments listed in its own
 // cell. The cells are at least 2·r_max wide, at most about 2^20 of them. Each disk sums its
 // segments in index order and writes only itself: chunk tasks, deterministic for any executor.
+//
+// With friction (a segment's `friction` > 0; docs/numerics.md §7) the wall is the second body of
+// the tangential law, as the box walls are (walls.hpp): n = −N from the disk to the wall, t =
+// (−n_y, n_x), slip speed −v·t − r·ω, the disk feels f_n·N − f_t·t and the torque −r·f_t. Each
+// disk keeps the slip of up to kSegmentSlots segments it touches (by segment index); a contact
+// beyond them starts afresh each step (a disk touching five segments at once: not in any scene here).
 
 #include <algorithm>
 #include <array>
@@ -25,6 +31,7 @@
 #include "effects/effect.hpp"
 #include "particles/segment.hpp"
 #include "physics/spring_damper.hpp"
+#include "physics/tangential_spring.hpp"
 
 namespace particles::detail {
 
@@ -73,6 +80,10 @@ public:
             g.ly = g.ex / len;
             m_geometry.push_back(g);
             m_laws.push_back({static_cast<Real>(s.stiffness), static_cast<Real>(s.damping), s.clamp});
+            m_tangential.push_back({static_cast<Real>(s.tangential.stiffnessFor(s.stiffness)),
+                                    static_cast<Real>(s.tangential.dampingFor(s.damping)),
+                                    static_cast<Real>(s.tangential.friction)});
+            m_friction |= s.tangential.enabled();
             m_k_max = std::max(m_k_max, s.stiffness);
         }
     }
@@ -109,6 +120,7 @@ public:
         const VelocitySource<Real> v = ctx.velocity;
         const int chunks = std::max(1, chunkCount(p.size()));
         m_deepest.resize(static_cast<std::size_t>(chunks));
+        if (m_friction) return applyFrictional(ctx, chunks);
         ctx.executor.parallelFor(chunks, [&](int chunk) {
             Real best = Real(0);
             forEachTouch(p, chunk, [&](std::size_t i, std::uint32_t s, const Touch& t) {
@@ -125,9 +137,13 @@ public:
     EnergySums energy(const ObserveContext<Real, Pos>& ctx) const override {
         return sumOverTasks(ctx.executor, std::max(1, chunkCount(ctx.store.size())), [&](int chunk) {
             EnergySums e;
-            forEachTouch(ctx.store, chunk, [&](std::size_t, std::uint32_t s, const Touch& t) {
+            forEachTouch(ctx.store, chunk, [&](std::size_t i, std::uint32_t s, const Touch& t) {
                 const SpringDamper<double> law{m_segments[s].stiffness, m_segments[s].damping, m_segments[s].clamp};
                 e.potential += law.energy(static_cast<double>(t.delta));
+                if (m_friction) {
+                    const double xi = heldSlip(ctx.store, i, s);
+                    e.potential += 0.5 * m_segments[s].tangential.stiffnessFor(m_segments[s].stiffness) * xi * xi;
+                }
                 e.max_overlap = std::max(e.max_overlap, static_cast<double>(t.delta));
             });
             return e;
@@ -153,6 +169,67 @@ public:
 private:
     const SegmentCells& cells() const { return *m_cells; }
 
+    /// The slip disk i holds against segment s (0 when it holds none).
+    template <class Store>
+    static double heldSlip(const Store& p, std::size_t i, std::uint32_t s) {
+        for (std::size_t k = 0; k < kSegmentSlots; ++k)
+            if (p.segment_key[k][i] == static_cast<Real>(s + 1)) return static_cast<double>(p.segment_slip[k][i]);
+        return 0.0;
+    }
+
+    /// The force pass with friction: each disk's touching segments in index order, each with the
+    /// slip it held against that segment; the slots are then rewritten with this step's contacts.
+    void applyFrictional(EffectContext<Real, Pos>& ctx, int chunks) {
+        auto& p = ctx.store;
+        const VelocitySource<Real> v = ctx.velocity;
+        const Real dt = static_cast<Real>(ctx.dt);
+        const bool advances = ctx.advances;
+        ctx.executor.parallelFor(chunks, [&](int chunk) {
+            Real best = Real(0);
+            std::size_t current = static_cast<std::size_t>(-1), used = 0;
+            std::array<Real, kSegmentSlots> keys{}, slips{};
+            const auto finish = [&](std::size_t i) {
+                if (i == static_cast<std::size_t>(-1) || !advances) return;
+                for (std::size_t k = 0; k < kSegmentSlots; ++k) {
+                    p.segment_key[k][i] = k < used ? keys[k] : Real(0);
+                    p.segment_slip[k][i] = k < used ? slips[k] : Real(0);
+                }
+            };
+            const auto clearUntouched = [&](std::size_t from, std::size_t to) {
+                for (std::size_t i = from; i < to && advances; ++i)
+                    for (std::size_t k = 0; k < kSegmentSlots; ++k) p.segment_key[k][i] = p.segment_slip[k][i] = Real(0);
+            };
+            const std::size_t begin = chunk * kChunkSize, end = std::min(p.size(), begin + kChunkSize);
+            std::size_t next = begin; // the first disk not yet visited
+            forEachTouch(p, chunk, [&](std::size_t i, std::uint32_t s, const Touch& t) {
+                if (i != current) {
+                    finish(current);
+                    clearUntouched(next, i);
+                    current = i;
+                    next = i + 1;
+                    used = 0;
+                }
+                const Real N_x = t.nx, N_y = t.ny, tx = N_y, ty = -N_x;
+                const Real vx = v.x[i] * v.scale, vy = v.y[i] * v.scale, r = p.radius[i];
+                const Real f_n = m_laws[s].force(t.delta, vx * N_x + vy * N_y);
+                Real slip = static_cast<Real>(heldSlip(p, i, s));
+                const Real v_t = -(vx * tx + vy * ty) - r * p.omega[i];
+                const Real f_t = m_tangential[s].force(slip, v_t, f_n, dt, advances);
+                p.ax[i] += (f_n * N_x - f_t * tx) * p.inv_mass[i];
+                p.ay[i] += (f_n * N_y - f_t * ty) * p.inv_mass[i];
+                p.torque[i] -= r * f_t;
+                if (used < kSegmentSlots) {
+                    keys[used] = static_cast<Real>(s + 1);
+                    slips[used++] = slip;
+                }
+                best = std::max(best, t.delta);
+            });
+            finish(current);
+            clearUntouched(next, end);
+            m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(best), chunk};
+        });
+    }
+
     static Touch touch(const Geometry& g, Pos x, Pos y, Real r) {
         // Relative to the segment's start in Pos, rounded once (mixed: exact far from the origin).
         const Real px = static_cast<Real>(x - g.ax), py = static_cast<Real>(y - g.ay);
@@ -172,6 +249,8 @@ private:
     std::optional<SegmentCells> m_cells; // built by the first apply()
     std::vector<Geometry> m_geometry;
     std::vector<SpringDamper<Real>> m_laws;
+    std::vector<TangentialSpring<Real>> m_tangential;
+    bool m_friction = false; // some segment has friction: applyFrictional()
     double m_k_max = 0.0;
     std::vector<TaskOverlap> m_deepest; // per chunk
 };

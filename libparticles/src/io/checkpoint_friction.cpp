@@ -7,18 +7,35 @@
 
 namespace particles::detail {
 
-std::vector<FrictionArray> frictionArrays(bool rotation, bool wall_friction, int contact_slots) {
+std::vector<FrictionArray> frictionArrays(const RunParameters& p) {
     std::vector<FrictionArray> out;
-    if (!rotation) return out;
+    if (!p.rotation) return out;
     out.push_back({"omega", 1});
     out.push_back({"torque", 1});
-    if (wall_friction) out.push_back({"wall_slip", 4});
-    if (contact_slots > 0) {
-        out.push_back({"contact_partner", static_cast<std::size_t>(contact_slots)});
-        out.push_back({"contact_slip", static_cast<std::size_t>(contact_slots)});
+    if (p.wall_friction) out.push_back({"wall_slip", 4});
+    if (p.segment_friction) {
+        out.push_back({"segment_key", 4});
+        out.push_back({"segment_slip", 4});
+    }
+    if (p.contact_slots > 0) {
+        out.push_back({"contact_partner", static_cast<std::size_t>(p.contact_slots)});
+        out.push_back({"contact_slip", static_cast<std::size_t>(p.contact_slots)});
     }
     return out;
 }
+
+namespace {
+/// The checkpoint's per-disk array of that name (omega … segment_slip), or null for the contacts.
+template <class C>
+auto* perDiskArray(C& c, std::string_view name) {
+    return name == "omega"          ? &c.omega
+           : name == "torque"       ? &c.torque
+           : name == "wall_slip"    ? &c.wall_slip
+           : name == "segment_key"  ? &c.segment_key
+           : name == "segment_slip" ? &c.segment_slip
+                                    : nullptr;
+}
+} // namespace
 
 std::vector<std::vector<double>> packFriction(const Checkpoint& c, const std::vector<FrictionArray>& layout,
                                               std::size_t count, std::string& error) {
@@ -28,8 +45,7 @@ std::vector<std::vector<double>> packFriction(const Checkpoint& c, const std::ve
     for (const FrictionArray& a : layout) {
         const std::string_view name = a.name;
         std::vector<double> values(count * a.per_disk, name == "contact_partner" ? -1.0 : 0.0);
-        const std::vector<double>* from = name == "omega" ? &c.omega : name == "torque" ? &c.torque
-                                        : name == "wall_slip" ? &c.wall_slip : nullptr;
+        const std::vector<double>* from = perDiskArray(c, name);
         if (from) {
             if (from->size() != n * a.per_disk) {
                 error = std::string("checkpoint array '") + a.name + "' has " + std::to_string(from->size()) +
@@ -74,8 +90,7 @@ std::string unpackFriction(const std::vector<std::pair<FrictionArray, std::vecto
         if (values.size() != count * a.per_disk)
             return std::string("'") + a.name + "' does not hold " + std::to_string(count * a.per_disk) + " values";
         const std::string_view name = a.name;
-        std::vector<double>* to = name == "omega" ? &c.omega : name == "torque" ? &c.torque
-                                : name == "wall_slip" ? &c.wall_slip : nullptr;
+        std::vector<double>* to = perDiskArray(c, name);
         if (to) {
             to->assign(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n * a.per_disk));
         } else if (name == "contact_partner") {

@@ -5,6 +5,8 @@
 //
 //   omega, torque      N values: Checkpoint::omega, torque (slot order)
 //   wall_slip          4 per disk: left, right, bottom, top (walls.friction)
+//   segment_key,       4 per disk: Checkpoint::segment_key and segment_slip (segment walls
+//   segment_slip       with friction)
 //   contact_partner    contact_slots per disk: the ids of the partners (of higher id) whose
 //   contact_slip       contact the disk holds a slip for, and the slips (unit: m); −1 and 0 pad
 //                      (contacts.friction). float64 ids: exact below 2^53.
@@ -24,7 +26,7 @@ struct FrictionArray {
 };
 
 /// The friction arrays of a run with these parameters (none without friction).
-std::vector<FrictionArray> frictionArrays(bool rotation, bool wall_friction, int contact_slots);
+std::vector<FrictionArray> frictionArrays(const RunParameters& parameters);
 
 /// The checkpoint's friction state as the arrays `layout` names, each of count × per_disk values
 /// (fewer disks than count: padded). Empty strings in `error` mean success; otherwise it says why

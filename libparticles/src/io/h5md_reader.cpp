@@ -241,6 +241,8 @@ ResumeData readResumeDataOnce(const std::string& path) {
         c.omega = std::move(counted.omega);
         c.torque = std::move(counted.torque);
         c.wall_slip = std::move(counted.wall_slip);
+        c.segment_key = std::move(counted.segment_key);
+        c.segment_slip = std::move(counted.segment_slip);
         c.contact_a = std::move(counted.contact_a);
         c.contact_b = std::move(counted.contact_b);
         c.contact_slip = std::move(counted.contact_slip);

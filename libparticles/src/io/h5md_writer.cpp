@@ -136,6 +136,9 @@ constexpr std::array<const char*, 4> kRealObservables{"kinetic_energy", "potenti
                                                       "total_energy", "max_overlap"};
 constexpr const char* kCountObservable = "contact_count";
 constexpr const char* kPresentPath = "/particles/all/present";
+/// With friction: the step-centred angular velocity of every disk, [frames, N] (rad/s), beside
+/// position and velocity in their storage (output.precision, output.compression).
+constexpr const char* kAngularVelocityPath = "/particles/all/angular_velocity";
 constexpr const char* kOutflowObservable = "outflow";
 // Indexes into seriesPaths(): position 0, velocity 1, the real observables 2…5, then these.
 constexpr std::size_t kCountSeries = 6, kPresentSeries = 7, kOutflowSeries = 8;
@@ -228,15 +231,16 @@ class FileWriter final : public H5mdWriter {
 public:
     FileWriter(Hdf5Context context, File file, hsize_t particle_count, std::int64_t frames,
                std::vector<TimeSeries> series, int committed_slot, std::optional<ThreeDLayout> three_d,
-               std::vector<detail::FrictionArray> friction)
+               std::vector<detail::FrictionArray> friction, std::optional<TimeSeries> spin)
         : m_context(std::move(context)), m_file(std::move(file)), m_particle_count(particle_count),
           m_frames(frames), m_series(std::move(series)), m_slot(committed_slot), m_three_d(std::move(three_d)),
-          m_friction(std::move(friction)) {}
+          m_friction(std::move(friction)), m_spin(std::move(spin)) {}
 
     ~FileWriter() override {
         detail::ErrorPrintingOff quiet;
         m_series.clear();
         m_three_d.reset();
+        m_spin.reset();
         m_file.reset();
     }
 
@@ -256,6 +260,9 @@ public:
         if (presence() && snapshot.present.size() != m_particle_count)
             m_context.invalid("a frame of a trajectory with open sides needs " + std::to_string(m_particle_count) +
                               " presence flags, got " + std::to_string(snapshot.present.size()));
+        if (m_spin && snapshot.angular_velocity.size() != m_particle_count)
+            m_context.invalid("a frame of a trajectory with rotation needs " + std::to_string(m_particle_count) +
+                              " angular velocities, got " + std::to_string(snapshot.angular_velocity.size()));
         reserveFrameSpace();
         // m_series holds seriesPaths()'s series, in its order.
         for (std::size_t s = 0; s < m_series.size(); ++s) {
@@ -278,6 +285,7 @@ public:
             append(m_series[s], snapshot.step, snapshot.time, type, value);
         }
         if (m_three_d) append(m_three_d->edges, snapshot.step, snapshot.time, H5T_NATIVE_DOUBLE, m_three_d->matrix.data());
+        if (m_spin) append(*m_spin, snapshot.step, snapshot.time, H5T_NATIVE_DOUBLE, snapshot.angular_velocity.data());
         // The rows first, then the count that makes them part of the trajectory.
         flush();
         const std::int64_t frames = m_frames + 1;
@@ -368,6 +376,7 @@ public:
         if (!m_file.valid()) return;
         m_series.clear();
         m_three_d.reset();
+        m_spin.reset();
         m_context.checkStatus(m_file.close(), "close");
     }
 
@@ -400,7 +409,7 @@ private:
         constexpr hsize_t kPage = 4096;
         const hsize_t components = m_series[0].frame_dims[1];
         const hsize_t chunk = (m_particle_count * components * 8 + 4 + kPage - 1) / kPage * kPage;
-        const hsize_t bytes = 3 * chunk + (256 << 10);
+        const hsize_t bytes = (m_spin ? 4 : 3) * chunk + (256 << 10);
         if (end + bytes <= m_reserved_end) return; // reserved by an earlier call
         // Eight frames ahead at a time: one call per frame cost 2.3 ms a frame of 4,000 disks.
         // Within a file size limit (ulimit -f): past it the call itself raises SIGXFSZ.
@@ -523,6 +532,7 @@ private:
     haddr_t m_reserved_end = 0;        // the file's blocks are allocated up to here (reserveFrameSpace)
     std::optional<ThreeDLayout> m_three_d;
     std::vector<detail::FrictionArray> m_friction; // the slots' friction arrays (none without friction)
+    std::optional<TimeSeries> m_spin;              // kAngularVelocityPath, with friction
 // output.h5md_layout = "3d"
 };
 
@@ -631,7 +641,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     // Per-particle constants, id order.
     const hsize_t count = n;
-    const auto friction = detail::frictionArrays(parameters.rotation, parameters.wall_friction, parameters.contact_slots);
+    const auto friction = detail::frictionArrays(parameters);
     {
         std::vector<std::int64_t> ids(n);
         for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int64_t>(i);
@@ -659,6 +669,9 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
             writeUnit(context, f, path, "s");
         writeUnit(context, f, paths[1] + "/value", "m s-1");
     }
+    std::optional<TimeSeries> spin;
+    if (parameters.rotation)
+        spin = createTimeSeries(context, f, kAngularVelocityPath, frame_type, 1, {count, 0}, storage.deflate);
     createGroup(context, f, "/observables");
     for (std::size_t s = 2; s < paths.size(); ++s) {
         if (s == kPresentSeries) {
@@ -751,7 +764,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
 
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series), -1,
-                                        std::move(three_d), std::move(friction));
+                                        std::move(three_d), std::move(friction), std::move(spin));
 }
 
 std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
@@ -803,6 +816,11 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
         std::copy(rows.begin(), rows.begin() + 9, three_d->matrix.begin());
         every_series.push_back(&three_d->edges);
     }
+    std::optional<TimeSeries> spin;
+    if (detail::objectKind(f, kAngularVelocityPath) == H5I_GROUP) {
+        spin = openTimeSeries(context, f, kAngularVelocityPath, 1);
+        every_series.push_back(&*spin);
+    }
     for (const char* slot_name : detail::kCheckpointSlots) {
         const std::string id_path = std::string(slot_name) + "/id";
         Dataset ids = openDataset(context, f, id_path);
@@ -847,7 +865,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
     return std::make_unique<FileWriter>(std::move(context), std::move(file), particle_count,
                                         static_cast<std::int64_t>(kept), std::move(series), slot, std::move(three_d),
-                                        frictionArraysOf(context, f, particle_count));
+                                        frictionArraysOf(context, f, particle_count), std::move(spin));
 }
 
 } // namespace particles

@@ -28,7 +28,8 @@ RunParameters runParameters(const Scene& scene, const Simulation& sim, const Exe
     parameters.build_info = std::move(build_info);
     const bool contact_friction = scene.contacts.enabled && scene.contacts.tangential.enabled();
     parameters.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
-    parameters.rotation = contact_friction || parameters.wall_friction;
+    for (const SegmentWall& w : scene.segments) parameters.segment_friction |= w.tangential.enabled();
+    parameters.rotation = contact_friction || parameters.wall_friction || parameters.segment_friction;
     if (contact_friction) {
         const ParticleConstants constants = sim.constants();
         double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;

@@ -1,10 +1,12 @@
 // [[segments]]: static line-segment walls, one table each (effects/segments.hpp).
+#include "io/scene/friction_keys.hpp"
 #include "io/scene/scene_tables.hpp"
 
 namespace particles::detail::scene_io {
 namespace {
 
-constexpr std::string_view kKeys[] = {"from", "to", "stiffness", "damping", "clamp"};
+constexpr std::string_view kKeys[] = {"from",     "to",       "stiffness",           "damping",
+                                      "clamp",    "friction", "tangential_stiffness", "tangential_damping"};
 
 /// An end point: two finite numbers inside the world.
 std::array<double, 2> endPoint(const TableReader& in, const TableRef& t, const char* key, const Scene& scene) {
@@ -37,6 +39,7 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         if (const toml::node* n = t.get("stiffness")) s.stiffness = in.positive(*n, t.path("stiffness"));
         if (const toml::node* n = t.get("damping")) s.damping = in.nonNegative(*n, t.path("damping"));
         if (const toml::node* n = t.get("clamp")) s.clamp = in.boolean(*n, t.path("clamp"));
+        readFriction(in, t, s.tangential);
         scene.segments.push_back(s);
     }
 }
@@ -49,6 +52,7 @@ void write(TomlWriter& out, const Scene& scene) {
         out.real("stiffness", s.stiffness);
         out.real("damping", s.damping);
         out.boolean("clamp", s.clamp);
+        writeFriction(out, s.tangential);
     }
 }
 

@@ -118,6 +118,13 @@ struct ScaleWindow {
     double first_time = 0.0, last_time = 0.0;
 };
 
+/// |ω| per disk of a frame (ColorBy::Spin); empty without friction, which the renderer refuses.
+std::vector<double> spinsOf(const Snapshot& s) {
+    std::vector<double> out(s.angular_velocity.size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = std::abs(s.angular_velocity[i]);
+    return out;
+}
+
 /// |F| = |a| / inv_mass of every disk, id order, from the engine's state: a is the acceleration
 /// the engine last computed from contacts, walls, drag and the attractor — gravity is added in
 /// the update and is not in it (Simulation::checkpoint(), ax, ay).
@@ -139,7 +146,7 @@ public:
     virtual void get(std::int64_t frame, Snapshot& out, std::vector<double>* force) = 0;
     /// The automatic scales over the scale window of the video (for a still, of the video the
     /// same request would give), leaving the source as it was. `force` only when colouring by it.
-    virtual ScaleWindow prepareScales(AutoScale& speed, AutoScale* force) = 0;
+    virtual ScaleWindow prepareScales(AutoScale& speed, AutoScale* force, AutoScale* spin) = 0;
     virtual std::vector<double> radius() const = 0;
     /// Seconds spent simulating the frames drawn, and the scale window before them.
     virtual double simulateSeconds() const { return 0.0; }
@@ -158,7 +165,7 @@ public:
         m_sim.snapshot(out);
         if (force) forcesOf(m_sim, m_scratch, *force);
     }
-    ScaleWindow prepareScales(AutoScale& speed, AutoScale* force) override {
+    ScaleWindow prepareScales(AutoScale& speed, AutoScale* force, AutoScale* spin) override {
         // The frames' times as the engine computes them (step · dt), as a trajectory stores them.
         std::vector<double> times;
         for (std::int64_t step : m_video) times.push_back(static_cast<double>(step) * m_sim.dt());
@@ -176,6 +183,7 @@ public:
                 forcesOf(m_sim, m_scratch, f);
                 force->add(f);
             }
+            if (spin) spin->add(spinsOf(s));
         }
         m_sim.restore(start); // bit for bit: the render then simulates these steps again
         m_pre_roll = m_simulate;
@@ -215,7 +223,7 @@ public:
     void get(std::int64_t frame, Snapshot& out, std::vector<double>*) override {
         m_reader.read(m_frames[static_cast<std::size_t>(frame)], out);
     }
-    ScaleWindow prepareScales(AutoScale& speed, AutoScale*) override {
+    ScaleWindow prepareScales(AutoScale& speed, AutoScale*, AutoScale* spin) override {
         std::vector<double> times;
         for (std::int64_t k : m_video) times.push_back(m_reader.time(k));
         ScaleWindow w;
@@ -224,6 +232,7 @@ public:
         for (std::size_t k = 0; k < w.frames; ++k) {
             m_reader.read(m_video[k], s);
             speed.addSpeeds(s);
+            if (spin) spin->add(spinsOf(s));
         }
         if (w.frames > 0) {
             w.first_step = m_reader.step(m_video.front());
@@ -389,15 +398,18 @@ int renderCommand(const RenderArgs& args) {
     // The tops of the scales (1 for the one not shown, or not yet measured).
     double max_speed = settings.max_speed_auto ? 1.0 : settings.max_speed;
     double max_force = settings.max_force_auto ? 1.0 : settings.max_force;
+    double max_spin = settings.max_spin_auto ? 1.0 : settings.max_spin;
     const bool speed_auto = color_by == ColorBy::Speed && settings.max_speed_auto;
     const bool force_auto = color_by == ColorBy::Force && settings.max_force_auto;
+    const bool spin_auto = color_by == ColorBy::Spin && settings.max_spin_auto;
     std::string scale_note;
-    if (speed_auto || force_auto) {
-        AutoScale speed, force;
-        const ScaleWindow w = source->prepareScales(speed, force_auto ? &force : nullptr);
+    if (speed_auto || force_auto || spin_auto) {
+        AutoScale speed, force, spin;
+        const ScaleWindow w = source->prepareScales(speed, force_auto ? &force : nullptr, spin_auto ? &spin : nullptr);
         if (speed_auto) max_speed = speed.value();
         if (force_auto) max_force = force.value();
-        const std::string key = speed_auto ? "render.max_speed" : "render.max_force";
+        if (spin_auto) max_spin = spin.value();
+        const std::string key = speed_auto ? "render.max_speed" : force_auto ? "render.max_force" : "render.max_spin";
         scale_note = fmt::format("auto: the 99th percentile of {} over {} frame{}, steps {} … {}, t = {:.4g} … {:.4g} s: the "
                                  "first tenth of the video's simulated time, at least {} frames; {} = NUMBER fixes it",
                                  toString(color_by), w.frames, w.frames == 1 ? "" : "s", w.first_step, w.last_step,
@@ -406,6 +418,8 @@ int renderCommand(const RenderArgs& args) {
         scale_note = "render.max_speed";
     } else if (color_by == ColorBy::Force) {
         scale_note = "render.max_force";
+    } else if (color_by == ColorBy::Spin) {
+        scale_note = "render.max_spin";
     }
 
     RenderOptions options;
@@ -415,6 +429,7 @@ int renderCommand(const RenderArgs& args) {
     options.color_by = color_by;
     options.max_speed = max_speed;
     options.max_force = max_force;
+    options.max_spin = max_spin;
     options.grid = has(settings.overlays, "grid");
     options.outlines = has(settings.overlays, "outlines");
     options.contacts = has(settings.overlays, "contacts");
@@ -498,6 +513,7 @@ int renderCommand(const RenderArgs& args) {
         switch (color_by) {
         case ColorBy::Speed: fmt::print("colours: {}, speed 0 to {:g} m/s ({})\n", settings.colormap, max_speed, scale_note); break;
         case ColorBy::Force: fmt::print("colours: {}, force 0 to {:g} N ({})\n", settings.colormap, max_force, scale_note); break;
+        case ColorBy::Spin: fmt::print("colours: {}, spin |omega| 0 to {:g} rad/s ({})\n", settings.colormap, max_spin, scale_note); break;
         case ColorBy::Id:
             fmt::print("colours: {}, id 0 to {}\n", settings.colormap, source->radius().size() - 1);
             break;

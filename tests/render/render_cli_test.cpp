@@ -324,11 +324,70 @@ TEST_F(RenderCli, ColorByGroupIdAndForce) {
     const Result refused = run("render --from traj.h5 --still f2.png --color-by force");
     EXPECT_EQ(refused.status, 2) << refused.all();
     EXPECT_CONTAINS(refused.err, "a trajectory stores positions and velocities only");
-    const Result bad = run("render scene.toml --still b.png --color-by spin");
+    const Result bad = run("render scene.toml --still b.png --color-by torque");
     EXPECT_EQ(bad.status, 2) << bad.all();
-    EXPECT_CONTAINS(bad.err, "--color-by spin: expected speed, group, id or force");
+    EXPECT_CONTAINS(bad.err, "--color-by torque: expected speed, group, id, force or spin");
+    // spin needs the disks' rotation, which a frictionless scene has not.
+    const Result no_spin = run("render scene.toml --still b.png --color-by spin --threads 1");
+    EXPECT_EQ(no_spin.status, 2) << no_spin.all();
+    EXPECT_CONTAINS(no_spin.err, "color_by = spin needs each disk's angular velocity");
     EXPECT_FALSE(fs::exists(path("f2.png")));
     EXPECT_FALSE(fs::exists(path("b.png")));
+}
+
+// The spin colours (issue 13): a disk rolling down the floor under gravity tilted by 30° (an
+// incline, walls.friction = 0.5) turns at ω = −v/r with v = ⅔·g·sin 30°·t; one in free fall does
+// not turn. With render.max_spin = 2|ω| at t = 0.3 s the rolling disk sits mid-scale, drawn live
+// and from the trajectory's /particles/all/angular_velocity alike.
+TEST_F(RenderCli, SpinColoursShowARollingDisk) {
+    std::ofstream(m_dir / "roll.toml") << R"(
+[world]
+size = [40.0, 30.0]
+
+[time]
+dt = 1e-4
+steps = 3000
+precision = "float64"
+
+[[particles]]
+spawn = "list"
+positions = [[10.0, 0.999733], [30.0, 25.0]]
+radius = 1.0
+density = 1.0
+
+[gravity]
+acceleration = [4.905, -8.49571]
+
+[walls]
+sides = ["bottom"]
+stiffness = 1e5
+damping = 300.0
+friction = 0.5
+
+[render]
+width = 80
+height = 60
+)";
+    const double max_spin = 2.0 * (2.0 / 3.0) * 4.905 * 0.3; // 2|ω| of the rolling disk at t = 0.3 s
+    const std::string set = " --set render.max_spin=" + std::to_string(max_spin);
+    const Result live = run("render roll.toml --still live.png --color-by spin --threads 1" + set);
+    ASSERT_EQ(live.status, 0) << live.all();
+    EXPECT_CONTAINS(live.out, "colours: heat, spin |omega| 0 to ");
+    ASSERT_EQ(run("run roll.toml -o roll.h5 --every 1000 -q --threads 1").status, 0);
+    const Result from = run("render --from roll.h5 --still from.png --color-by spin" + set);
+    ASSERT_EQ(from.status, 0) << from.all();
+    EXPECT_EQ(readBytes(path("live.png")), readBytes(path("from.png")));
+    const Image image = readPng(path("live.png"));
+    const Colormap& heat = Colormap::byName("heat");
+    // The rolling disk: about (10.15, 1) after 0.3 s, pixel (20, 57); the map's colour at 0.5 ± 2 %.
+    const Rgba8 rolling = image.at(20, 57);
+    int best = -1;
+    for (int k = 0; k < Colormap::kSamples; ++k)
+        if (heat.samples()[k] == rolling) best = best < 0 || std::abs(k - 511) < std::abs(best - 511) ? k : best;
+    ASSERT_GE(best, 0) << "not a map colour";
+    EXPECT_NEAR(best / double(Colormap::kSamples - 1), 0.5, 0.02);
+    // The falling disk, at about (30.2, 24.6): pixel (60, 11), no spin.
+    EXPECT_EQ(image.at(60, 11), heat.at(0.0));
 }
 
 // The force colours: a disk resting on the floor carries its weight m·g (here π · 9.81 N), one in

@@ -149,9 +149,9 @@ TEST(AutoScale, TheWindowIsTheFirstTenthOfTheSimulatedTime) {
 }
 
 TEST(ColorBy, NamesAndGroups) {
-    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force})
+    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force, ColorBy::Spin})
         EXPECT_EQ(colorByFromString(toString(by)), by);
-    EXPECT_THROW(colorByFromString("spin"), ConfigError);
+    EXPECT_THROW(colorByFromString("torque"), ConfigError);
     Scene scene;
     scene.groups.resize(3);
     scene.groups[0].count = 2;

@@ -176,9 +176,10 @@ enum class ColorBy {
     Group, ///< the disk's particle group (RenderSubject::group): the map at k / (groups − 1)
     Id,    ///< the disk's id on [0, N − 1]: where the disks of one region went
     Force, ///< |F| on [0, max_force] (unit: N): the frame's force values (FrameRenderer::render)
+    Spin,  ///< |ω| on [0, max_spin] (unit: rad/s): Snapshot::angular_velocity (scenes with friction)
 };
-PARTICLES_API const char* toString(ColorBy by); ///< "speed", "group", "id", "force"
-/// "speed", "group", "id", "force"; throws ConfigError otherwise (naming `what`, e.g. the option).
+PARTICLES_API const char* toString(ColorBy by); ///< "speed", "group", "id", "force", "spin"
+/// "speed", "group", "id", "force", "spin"; throws ConfigError otherwise (naming `what`, e.g. the option).
 PARTICLES_API ColorBy colorByFromString(std::string_view name, std::string_view what = "render.color_by");
 
 /// How FrameRenderer draws (the [render] table and `render`'s options).
@@ -189,6 +190,7 @@ struct RenderOptions {
     ColorBy color_by = ColorBy::Speed; ///< what the colours show
     double max_speed = 1.0;           ///< top of the colour scale for ColorBy::Speed (unit: m/s), > 0
     double max_force = 1.0;           ///< top of the colour scale for ColorBy::Force (unit: N), > 0
+    double max_spin = 1.0;            ///< top of the colour scale for ColorBy::Spin (unit: rad/s), > 0
     bool grid = false;                ///< the engine's hash-grid cell lines
     bool outlines = false;            ///< each disk's rim in the palette's outline colour
     bool contacts = false;            ///< a line between the centres of touching disks

@@ -202,11 +202,13 @@ struct RenderSettings {
     int height = 720;                  ///< (unit: px)
     std::int64_t every = 50;           ///< steps between frames
     std::string colormap = "heat";     ///< heat, viridis
-    std::string color_by = "speed";    ///< what the colours show: speed, group, id, force
+    std::string color_by = "speed";    ///< what the colours show: speed, group, id, force, spin
     bool max_speed_auto = true;        ///< top of the speed scale from the first frames
     double max_speed = 0.0;            ///< (unit: m/s) when not auto
     bool max_force_auto = true;        ///< top of the force scale (color_by = "force") likewise
     double max_force = 0.0;            ///< (unit: N) when not auto
+    bool max_spin_auto = true;         ///< top of the spin scale (color_by = "spin") likewise
+    double max_spin = 0.0;             ///< (unit: rad/s) when not auto
     std::vector<std::string> overlays; ///< grid, outlines, contacts
 };
 

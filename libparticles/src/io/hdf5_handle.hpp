@@ -430,7 +430,7 @@ std::vector<T> readAll(const Hdf5Context& context, hid_t dataset, hid_t memory_t
 /// Throws IoError naming `name` when a row's z is not 0: particles is 2D.
 inline void keepPlanar(const Hdf5Context& context, const std::string& name, std::size_t components,
                        std::vector<double>& values) {
-    if (components == 2) return;
+    if (components == 1 || components == 2) return; // 1: a scalar per disk (the angular velocity)
     if (components != 3) context.invalid("'" + name + "' holds " + std::to_string(components) + "D vectors: particles is 2D");
     const std::size_t n = values.size() / 3;
     for (std::size_t i = 0; i < n; ++i) {
@@ -457,9 +457,11 @@ inline void readFrameRows(const Hdf5Context& context, hid_t dataset, const std::
     const hsize_t start[3] = {static_cast<hsize_t>(frame), 0, 0};
     const hsize_t count[3] = {1, static_cast<hsize_t>(n), static_cast<hsize_t>(components)};
     const Dataspace file_space(context.check(H5Dget_space(dataset), "get the dataspace of", name));
+    // [F, N] for a scalar per disk (the angular velocity), [F, N, components] otherwise.
+    const int rank = components == 1 && H5Sget_simple_extent_ndims(file_space.get()) == 2 ? 2 : 3;
     context.checkStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
                         "select a frame of", name);
-    const Dataspace memory_space(context.check(H5Screate_simple(3, count, nullptr), "create a dataspace"));
+    const Dataspace memory_space(context.check(H5Screate_simple(rank, count, nullptr), "create a dataspace"));
     context.checkStatus(H5Dread(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT, out.data()),
                         "read", name + " frame " + std::to_string(frame));
     keepPlanar(context, name, components, out);

@@ -242,11 +242,19 @@ public:
         if (m_options.color_by == ColorBy::Force && force.size() != n)
             throw ConfigError("render: color_by = force needs one force per disk, got " + std::to_string(force.size()) +
                               " for " + std::to_string(n));
+        if (m_options.color_by == ColorBy::Spin && snapshot.angular_velocity.size() != n)
+            throw ConfigError("render: color_by = spin needs each disk's angular velocity, which only a scene with "
+                              "friction (contacts, walls or segments) has");
         const auto t0 = std::chrono::steady_clock::now();
         if (m_options.color_by == ColorBy::Force) {
             const double inv_max = 1.0 / m_options.max_force;
             const auto& lut = m_colormap.samples();
             for (std::size_t i = 0; i < n; ++i) m_colours[i] = packColour(lut[Colormap::sampleIndex(force[i] * inv_max)]);
+        } else if (m_options.color_by == ColorBy::Spin) {
+            const double inv_max = 1.0 / m_options.max_spin;
+            const auto& lut = m_colormap.samples();
+            for (std::size_t i = 0; i < n; ++i)
+                m_colours[i] = packColour(lut[Colormap::sampleIndex(std::abs(snapshot.angular_velocity[i]) * inv_max)]);
         }
         prepare(snapshot);
         const auto t1 = std::chrono::steady_clock::now();
@@ -481,6 +489,7 @@ private:
         switch (m_options.color_by) {
         case ColorBy::Speed: break;
         case ColorBy::Force: m_colours.assign(n, 0u); break;
+        case ColorBy::Spin: m_colours.assign(n, 0u); break;
         case ColorBy::Id:
             m_colours.resize(n);
             for (std::size_t i = 0; i < n; ++i)
@@ -698,6 +707,8 @@ std::unique_ptr<FrameRenderer> FrameRenderer::create(const RenderOptions& option
         throw ConfigError("render: max_speed must be a number > 0");
     if (!std::isfinite(options.max_force) || options.max_force <= 0.0)
         throw ConfigError("render: max_force must be a number > 0");
+    if (!std::isfinite(options.max_spin) || options.max_spin <= 0.0)
+        throw ConfigError("render: max_spin must be a number > 0");
     if (options.color_by == ColorBy::Group && subject.group.size() != subject.radius.size())
         throw ConfigError("render: color_by = group needs the group of every disk, got " + std::to_string(subject.group.size()) +
                           " for " + std::to_string(subject.radius.size()));

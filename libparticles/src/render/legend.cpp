@@ -109,6 +109,10 @@ LegendContent legendContent(const RenderOptions& options, std::size_t disks, int
         c.unit = "N";
         c.top = options.max_force;
         break;
+    case ColorBy::Spin:
+        c.unit = "rad/s";
+        c.top = options.max_spin;
+        break;
     case ColorBy::Id:
         c.whole = true;
         c.top = disks > 1 ? static_cast<double>(disks - 1) : 0.0;

@@ -148,14 +148,15 @@ const char* toString(ColorBy by) {
     case ColorBy::Group: return "group";
     case ColorBy::Id: return "id";
     case ColorBy::Force: return "force";
+    case ColorBy::Spin: return "spin";
     }
     return "?";
 }
 
 ColorBy colorByFromString(std::string_view name, std::string_view what) {
-    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force})
+    for (ColorBy by : {ColorBy::Speed, ColorBy::Group, ColorBy::Id, ColorBy::Force, ColorBy::Spin})
         if (name == toString(by)) return by;
-    throw ConfigError(std::string(what) + " " + std::string(name) + ": expected speed, group, id or force");
+    throw ConfigError(std::string(what) + " " + std::string(name) + ": expected speed, group, id, force or spin");
 }
 
 std::vector<std::uint32_t> groupOfEachDisk(const Scene& scene, std::size_t particles) {

@@ -100,6 +100,14 @@ public:
                 m_velocity = std::move(velocity);
         }
 
+        // Scenes with friction: the step-centred ω per disk, [F, N] (render's color_by = "spin").
+        if (detail::objectKind(f, group + "/angular_velocity/value") == H5I_DATASET) {
+            Dataset spin = openDataset(m_context, f, group + "/angular_velocity/value");
+            const auto sdims = detail::dimensions(m_context, spin.get(), group + "/angular_velocity/value");
+            if (sdims.size() == 2 && sdims[0] >= static_cast<hsize_t>(m_frames) && sdims[1] == dims[1])
+                m_spin = std::move(spin);
+        }
+
         const std::string radius = group + "/radius";
         if (detail::objectKind(f, radius) == H5I_DATASET) {
             m_radius = readWhole<double>(m_context, f, radius, H5T_NATIVE_DOUBLE);
@@ -170,6 +178,11 @@ private:
         readFrame(m_position, "position", frame, out.position);
         if (m_velocity.valid()) readFrame(m_velocity, "velocity", frame, out.velocity);
         else out.velocity.assign(2 * m_count, 0.0);
+        if (m_spin.valid())
+            detail::readFrameRows(m_context, m_spin.get(), m_group + "/angular_velocity/value", frame, m_count, 1,
+                                  out.angular_velocity);
+        else
+            out.angular_velocity.clear();
     }
 
     /// A per-frame series [F], or a scalar H5MD "fixed interval" (value k · interval).
@@ -196,7 +209,7 @@ private:
 
     Hdf5Context m_context;
     File m_file;
-    Dataset m_position, m_velocity;
+    Dataset m_position, m_velocity, m_spin;
     std::string m_group; ///< the particle group, e.g. /particles/all
     std::int64_t m_frames = 0;
     bool m_frames_counted = false; ///< the file has /particles/all@frames (ours)

@@ -8,9 +8,9 @@ namespace particles::detail::scene_io {
 namespace {
 
 constexpr std::string_view kKeys[] = {"width",     "height",    "every",    "colormap",
-                                      "color_by",  "max_speed", "max_force", "overlays"};
+                                      "color_by",  "max_speed", "max_force", "max_spin", "overlays"};
 constexpr std::string_view kColormapNames[] = {"heat", "viridis"};
-constexpr std::string_view kColorByNames[] = {"speed", "group", "id", "force"};
+constexpr std::string_view kColorByNames[] = {"speed", "group", "id", "force", "spin"};
 constexpr std::string_view kOverlayNames[] = {"grid", "outlines", "contacts"};
 
 /// Largest accepted render width or height: Mesa's software rasteriser (OSMesa) caps viewports at
@@ -35,6 +35,7 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
         r.max_speed_auto = in.positiveOrAuto(*n, t.path("max_speed"), r.max_speed);
     if (const toml::node* n = t.get("max_force"))
         r.max_force_auto = in.positiveOrAuto(*n, t.path("max_force"), r.max_force);
+    if (const toml::node* n = t.get("max_spin")) r.max_spin_auto = in.positiveOrAuto(*n, t.path("max_spin"), r.max_spin);
     if (const toml::node* n = t.get("overlays")) {
         const std::string key = t.path("overlays");
         const toml::array& a =
@@ -61,6 +62,9 @@ void write(TomlWriter& out, const Scene& scene) {
     else out.real("max_speed", r.max_speed);
     if (r.max_force_auto) out.string("max_force", "auto");
     else out.real("max_force", r.max_force);
+    // Only where it is used or set: the resolved scenes of earlier versions stay as they were.
+    if (!r.max_spin_auto) out.real("max_spin", r.max_spin);
+    else if (r.color_by == "spin") out.string("max_spin", "auto");
     out.list("overlays", r.overlays, [](const std::string& s) { return quoteTomlString(s); });
 }
 

@@ -185,9 +185,17 @@ int runCommand(const RunArgs& args) {
     auto writeFrame = [&] {
         const auto t0 = std::chrono::steady_clock::now();
         sim->snapshot(snapshot);
-        writer->writeFrame(snapshot);
-        sim->checkpoint(checkpoint);
-        writer->writeCheckpoint(checkpoint);
+        try {
+            writer->writeFrame(snapshot);
+            sim->checkpoint(checkpoint);
+            writer->writeCheckpoint(checkpoint);
+        } catch (const IoError& e) {
+            const std::string said = e.what();
+            if (writer->frameCount() == 0 || said.find("--resume") != std::string::npos) throw;
+            // A file system turned read-only, an I/O error: what was flushed before stays a trajectory.
+            throw IoError(said + " (step " + std::to_string(sim->step()) + "); the file keeps the frames and the checkpoint "
+                          "flushed before, and --resume continues it once the file system can be written");
+        }
         // A trajectory deleted (or its folder) while the run writes goes on being written to an
         // unlinked file that nobody can open: stop instead of simulating for nothing (issue 18).
         struct stat now {};
@@ -203,8 +211,26 @@ int runCommand(const RunArgs& args) {
         if (resuming) {
             writer = H5mdWriter::openForResume(trajectory);
         } else {
-            writer = H5mdWriter::create(trajectory, runParameters(scene, *sim, *executor), sim->constants());
-            writeFrame();
+            bool made = false;
+            try {
+                writer = H5mdWriter::create(trajectory, runParameters(scene, *sim, *executor), sim->constants());
+                made = true;
+                writeFrame();
+            } catch (const IoError& e) {
+                // A disk full before the first frame: no file without a frame passes for a trajectory.
+                // create() removes what it made; a file it could not open (not ours) is left alone.
+                std::error_code removed;
+                if (made) {
+                    writer.reset();
+                    std::filesystem::remove(trajectory, removed);
+                }
+                std::error_code ignored;
+                if (!std::filesystem::exists(trajectory, ignored))
+                    throw IoError(std::string(e.what()) + "; no trajectory written: nothing is left under '" + trajectory + "'");
+                if (!made) throw;
+                throw IoError(std::string(e.what()) + "; no trajectory written: '" + trajectory +
+                              "' holds no frame, and removing it failed (" + removed.message() + ")");
+            }
         }
     }
     // --metrics: the record a sweep run keeps (sweep/final_metrics.hpp), with the run's own fields.

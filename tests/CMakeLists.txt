@@ -219,11 +219,13 @@ add_executable(reliability_tests
   reliability/corruption_cli_test.cpp
   reliability/resource_limits_test.cpp
   reliability/fault_injection_test.cpp
+  reliability/file_system_faults_test.cpp
 )
 target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR}
   ${HDF5_INCLUDE_DIRS})
 target_link_libraries(reliability_tests PRIVATE particles::h5md GTest::gtest ${HDF5_C_LIBRARIES})
-target_compile_definitions(reliability_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>")
+target_compile_definitions(reliability_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>"
+  PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(reliability_tests particles)
 gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 
@@ -80,6 +81,70 @@ TEST_F(ChecksumCli, CorruptTrajectoryRefusedByRenderAndSpawnFallenBackByResume) 
     EXPECT_NE(spawned.err.find("/particles/all/position/value frame 3 fails its Fletcher32 checksum"), std::string::npos)
         << spawned.err;
     EXPECT_FALSE(fs::exists(path("spawned.h5")));
+}
+
+// The per-particle constants were stored without a checksum: in the experiment re-run
+// (perf/corruption_experiment.py), spawn = "file" took a damaged /particles/all/mass as it was.
+TEST_F(ChecksumCli, DamagedRadiusOrMassIsRefusedByRenderAndSpawn) {
+    const std::string scene = writeScene("small.toml", smallBlocksScene(150));
+    const ChildResult made = runParticles({"run", scene, "--steps", "100", "--every", "100", "-o", path("made.h5")},
+                                          path("made"));
+    ASSERT_EQ(made.status, 0) << made.err;
+    const std::string spawn = writeScene("spawn.toml", "[world]\nsize = [60.0, 40.0]\n\n[time]\ndt = 1e-4\nsteps = 10\n\n"
+                                                       "[[particles]]\nspawn = \"file\"\nfile = \"damaged.h5\"\n");
+    for (const std::string dataset : {"/particles/all/radius", "/particles/all/mass"}) {
+        SCOPED_TRACE(dataset);
+        fs::copy_file(path("made.h5"), path("damaged.h5"), fs::copy_options::overwrite_existing);
+        damageChunk(path("damaged.h5"), dataset, {0});
+        const ChildResult spawned = runParticles({"run", spawn, "-q"}, path("spawn"));
+        EXPECT_EQ(spawned.status, 2) << spawned.err;
+        EXPECT_NE(spawned.err.find(dataset + " fails its Fletcher32 checksum"), std::string::npos) << spawned.err;
+        if (dataset.find("radius") == std::string::npos) continue; // render draws radii; it reads no mass
+        const ChildResult render =
+            runParticles({"render", "--from", path("damaged.h5"), "--still", path("still.png")}, path("render"));
+        EXPECT_EQ(render.status, 1) << render.err;
+        EXPECT_NE(render.err.find(dataset + " fails its Fletcher32 checksum"), std::string::npos) << render.err;
+        EXPECT_FALSE(fs::exists(path("still.png")));
+    }
+}
+
+// A damaged object header (it fails HDF5's own checksum) of an element a reader may do without
+// (radius, mass, velocity: another writer's file may have none) was read as absent: spawn =
+// "file" then gave the disks the scene's default radius, exit 0 (perf/corruption_experiment.py).
+TEST_F(ChecksumCli, DamagedHeaderOfAnOptionalElementIsRefusedNotReadAsAbsent) {
+#if H5_VERSION_GE(1, 12, 0)
+    GTEST_SKIP() << "finds the header through H5Oget_info2 (HDF5 1.10)";
+#else
+    const std::string scene = writeScene("small.toml", smallBlocksScene(150));
+    const ChildResult made = runParticles({"run", scene, "--steps", "100", "--every", "100", "-o", path("damaged.h5")},
+                                          path("made"));
+    ASSERT_EQ(made.status, 0) << made.err;
+    haddr_t header = HADDR_UNDEF;
+    {
+        const hid_t f = H5Fopen(path("damaged.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        const hid_t o = H5Oopen(f, "/particles/all/radius", H5P_DEFAULT);
+        H5O_info_t info{};
+        if (H5Oget_info2(o, &info, H5O_INFO_BASIC) >= 0) header = info.addr;
+        H5Oclose(o);
+        H5Fclose(f);
+    }
+    ASSERT_NE(header, HADDR_UNDEF);
+    {
+        std::fstream io(path("damaged.h5"), std::ios::in | std::ios::out | std::ios::binary);
+        io.seekp(static_cast<std::streamoff>(header + 40)); // inside its dataspace message
+        io.put('\x5a');
+    }
+    const std::string spawn = writeScene("spawn.toml", "[world]\nsize = [60.0, 40.0]\n\n[time]\ndt = 1e-4\nsteps = 10\n\n"
+                                                       "[[particles]]\nspawn = \"file\"\nfile = \"damaged.h5\"\n");
+    const ChildResult spawned = runParticles({"run", spawn, "-q"}, path("spawn"));
+    EXPECT_EQ(spawned.status, 2) << spawned.err;
+    EXPECT_NE(spawned.err.find("cannot open '/particles/all/radius' in '" + path("damaged.h5") + "'"), std::string::npos)
+        << spawned.err;
+    const ChildResult render =
+        runParticles({"render", "--from", path("damaged.h5"), "--still", path("still.png")}, path("render"));
+    EXPECT_EQ(render.status, 1) << render.err;
+    EXPECT_FALSE(fs::exists(path("still.png")));
+#endif
 }
 
 } // namespace

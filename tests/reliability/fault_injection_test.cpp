@@ -18,71 +18,10 @@
 #include <string>
 #include <thread>
 
-#include "reliability/cli_process.hpp"
-#include "reliability/test_scenes.hpp"
+#include "reliability/fault_fixture.hpp"
 
 namespace particles::test {
 namespace {
-
-namespace fs = std::filesystem;
-
-std::string shellQuote(const std::string& s) {
-    std::string quoted = "'";
-    for (const char c : s) quoted.append(c == '\'' ? std::string("'\\''") : std::string(1, c));
-    return quoted.append("'");
-}
-
-std::string stateHashOf(const std::string& out) {
-    std::smatch match;
-    return std::regex_search(out, match, std::regex("state hash: ([0-9a-f]+)")) ? match[1].str() : "none";
-}
-
-class Fault : public ReliabilityDir {
-protected:
-    /// `sh -c PREFIX; exec particles ARGS`: status (128 + n for a signal) and stderr.
-    ChildResult shell(const std::string& prefix, const std::string& args) const {
-        const std::string err = path("shell.err"), out = path("shell.out");
-        const std::string command = prefix + "; exec " + shellQuote(PARTICLES_BINARY) + " " + args + " > " +
-                                    shellQuote(out) + " 2> " + shellQuote(err) + " < /dev/null";
-        const int raw = std::system(("/bin/sh -c " + shellQuote(command)).c_str());
-        ChildResult r;
-        r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-        r.out = fileText(out);
-        r.err = fileText(err);
-        return r;
-    }
-
-    /// h5py's view of a trajectory: "FRAMES STEP_OF_LAST_FRAME CHECKPOINT_STEP", or the error.
-    std::string h5pyView(const std::string& file) const {
-        const std::string out = path("h5py.out");
-        const std::string script =
-            "import h5py, numpy, sys\n"
-            "f = h5py.File(sys.argv[1], 'r')\n"
-            "n = int(f['particles/all'].attrs['frames'])\n"
-            "p = f['particles/all/position/value'][n - 1]\n"
-            "assert numpy.isfinite(p).all()\n"
-            "print(n, int(f['particles/all/position/step'][n - 1]), int(f['checkpoint'].attrs['step']))\n";
-        const std::string command = "/usr/bin/python3 -c " + shellQuote(script) + " " + shellQuote(file) + " > " +
-                                    shellQuote(out) + " 2>&1";
-        const int status = std::system(command.c_str());
-        return (status == 0 ? "" : "error: ") + fileText(out);
-    }
-
-    /// Resumes `file` to `steps` and expects the reference run's state hash.
-    void expectResumesBitForBit(const std::string& file, int steps, const std::string& reference_hash) const {
-        const ChildResult resumed =
-            runParticles({"run", "--resume", file, "--steps", std::to_string(steps)}, path("resume"));
-        EXPECT_EQ(resumed.status, 0) << resumed.err;
-        EXPECT_EQ(stateHashOf(resumed.out), reference_hash);
-    }
-
-    std::string reference(const std::string& scene, int steps) const {
-        const ChildResult r = runParticles({"run", scene, "--steps", std::to_string(steps), "--every", "20", "-o",
-                                            path("reference.h5")}, path("reference"));
-        EXPECT_EQ(r.status, 0) << r.err;
-        return stateHashOf(r.out);
-    }
-};
 
 constexpr int kSteps = 1200; // 61 frames of 300 disks: 1.27 MB
 

@@ -112,6 +112,11 @@ std::vector<double> readLastValue(const Hdf5Context& context, hid_t file, const 
         if (detail::objectKind(file, path) != H5I_DATASET)
             context.invalid("'" + element + "' has no 'value' dataset");
     } else if (kind != H5I_DATASET) {
+        // Linked but not openable (its header fails its checksum) is damage, not an optional
+        // element left out: a damaged radius was read as none and spawned disks of the scene's size.
+        const std::string parent = element.substr(0, element.rfind('/'));
+        if (kind == H5I_BADID && detail::pathExists(file, parent) && H5Lexists(file, element.c_str(), H5P_DEFAULT) > 0)
+            detail::Object(context.check(H5Oopen(file, element.c_str(), H5P_DEFAULT), "open", element));
         if (required) context.invalid("no '" + element + "'");
         return {};
     }

@@ -90,6 +90,7 @@
 
 #include <fcntl.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -389,9 +390,11 @@ private:
                                                      static_cast<off_t>(bytes))) == 0)
             m_reserved_end = end + bytes;
         if (error == 0 || error == EOPNOTSUPP || error == EINVAL) return; // a file system without it: write as before
-        throw IoError("cannot write frame " + std::to_string(m_frames) + " to '" + m_context.path() + "': " +
-                      std::strerror(error) + " (reserving " + std::to_string(bytes >> 10) + " KiB); the file keeps its " +
-                      std::to_string(m_frames) + " frames and its checkpoint, and --resume continues it once there is room");
+        const std::string failed = "cannot write frame " + std::to_string(m_frames) + " to '" + m_context.path() +
+                                   "': " + std::strerror(error) + " (reserving " + std::to_string(bytes >> 10) + " KiB)";
+        if (m_frames == 0) throw IoError(failed); // no frame, no checkpoint: nothing to keep
+        throw IoError(failed + "; the file keeps its " + std::to_string(m_frames) +
+                      " frames and its checkpoint, and --resume continues it once there is room");
     }
 
     /// Grows `dataset` to m_frames + 1 rows and writes row m_frames (a frame of `frame_rank` dims).
@@ -533,7 +536,17 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     const PropertyList access = detail::writerAccess(context);
     const PropertyList creation = detail::writerCreation(context);
     detail::refuseIfOpenElsewhere(context); // HDF5 would truncate it before it found the lock taken
+    // A disk that fills while the file is made leaves one that no reader opens: remove it. Not a
+    // file that was there and that HDF5 could not open (a read-only file, a folder: issue 18).
+    struct RemoveUnlessKept {
+        const std::string& path;
+        bool remove = ::access(path.c_str(), F_OK) != 0;
+        ~RemoveUnlessKept() {
+            if (remove) ::unlink(path.c_str());
+        }
+    } made{path};
     File file(context.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()), "create"));
+    made.remove = true;
     detail::shareWriteLock(context, file.get()); // readers may follow the run (hdf5_handle.hpp)
     // The superblock is written (version 2) with the bounds above; the objects take the 1.10
     // formats, for the chunk index of the time series: an extensible array, which an appended
@@ -604,12 +617,12 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     {
         std::vector<std::int64_t> ids(n);
         for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int64_t>(i);
-        writeDataset(context, f, "/particles/all/id", H5T_STD_I64LE, H5T_NATIVE_INT64, 1, &count,
-                     ids.data());
-        writeDataset(context, f, "/particles/all/radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &count,
-                     constants.radius.data());
-        writeDataset(context, f, "/particles/all/mass", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &count,
-                     constants.mass.data());
+        detail::writeChecksummedArray(context, f, "/particles/all/id", H5T_STD_I64LE, H5T_NATIVE_INT64, count,
+                                      ids.data());
+        detail::writeChecksummedArray(context, f, "/particles/all/radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, count,
+                                      constants.radius.data());
+        detail::writeChecksummedArray(context, f, "/particles/all/mass", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, count,
+                                      constants.mass.data());
     }
 
     // Time series, in the order writeFrame() fills them.
@@ -711,6 +724,7 @@ std::unique_ptr<H5mdWriter> H5mdWriter::create(const std::string& path, const Ru
     }
 
     context.checkStatus(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+    made.remove = false;
     return std::make_unique<FileWriter>(std::move(context), std::move(file), count, 0, std::move(series), -1,
                                         std::move(three_d));
 }

@@ -103,6 +103,23 @@ inline void addChecksum(const Hdf5Context& context, hid_t create, const std::str
     context.checkStatus(H5Pset_fletcher32(create), "set the checksum filter of", path);
 }
 
+/// A 1-D array of N values written once (the per-particle id, radius and mass), chunked by
+/// kParticleChunk with a Fletcher32 checksum: spawn = "file" and render --from use radius and
+/// mass as they are, so a damaged one is refused like a damaged frame (issue 18).
+inline void writeChecksummedArray(const Hdf5Context& context, hid_t file, const std::string& path, hid_t file_type,
+                                  hid_t memory_type, hsize_t count, const void* data) {
+    const Dataspace space = simpleSpace(context, 1, &count);
+    PropertyList create(context.check(H5Pcreate(H5P_DATASET_CREATE), "create a property list"));
+    const hsize_t chunk = std::clamp<hsize_t>(count, 1, kParticleChunk);
+    context.checkStatus(H5Pset_chunk(create.get(), 1, &chunk), "set the chunking of", path);
+    addChecksum(context, create.get(), path);
+    Dataset dataset(context.check(
+        H5Dcreate2(file, path.c_str(), file_type, space.get(), H5P_DEFAULT, create.get(), H5P_DEFAULT),
+        "create dataset", path));
+    if (count > 0)
+        context.checkStatus(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write", path);
+}
+
 /// An empty, extendable, chunked dataset of `rank` dimensions whose first one counts frames;
 /// `deflate`: shuffled, then deflated, chunk by chunk. Chunks of one frame (written once, whole)
 /// carry a Fletcher32 checksum (addChecksum()).

@@ -110,6 +110,14 @@ inline std::string hdf5ErrorDescription() {
         return 0;
     };
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walker, &description);
+    // The sec2 driver's "file write failed: time = …\n, filename = …, errno = 30, error message =
+    // 'Read-only file system', buf = …": keep what failed and the system's reason (issue 18).
+    const std::size_t reason = description.find("error message = '");
+    const std::size_t colon = description.find(':');
+    if (reason != std::string::npos && colon != std::string::npos && colon < reason) {
+        const std::size_t from = reason + 17, to = description.find('\'', from);
+        description = description.substr(0, colon + 1) + " " + description.substr(from, to - from);
+    }
     return description;
 }
 

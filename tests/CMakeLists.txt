@@ -220,6 +220,8 @@ add_executable(reliability_tests
   reliability/resource_limits_test.cpp
   reliability/fault_injection_test.cpp
   reliability/file_system_faults_test.cpp
+  reliability/output_faults_test.cpp
+  reliability/interrupt_test.cpp
 )
 target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR}
   ${HDF5_INCLUDE_DIRS})

@@ -36,8 +36,16 @@ pid_t spawnChild(const std::vector<std::string>& argv, const std::string& log_pa
     posix_spawn_file_actions_init(&actions);
     posix_spawnattr_init(&attr);
     posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    // Opened here, not by the spawn: a removed run folder is then named, not taken for a missing binary.
+    const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (log < 0) {
+        const int error = errno;
+        posix_spawn_file_actions_destroy(&actions);
+        posix_spawnattr_destroy(&attr);
+        throw IoError("cannot write '" + log_path + "': " + std::strerror(error));
+    }
+    posix_spawn_file_actions_adddup2(&actions, log, STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, log, STDERR_FILENO);
     // Its own process group; default handlers and an empty mask, whatever the sweep installed.
     sigset_t defaults, empty;
     sigemptyset(&defaults);
@@ -57,6 +65,7 @@ pid_t spawnChild(const std::vector<std::string>& argv, const std::string& log_pa
     const int rc = posix_spawn(&pid, argv.front().c_str(), &actions, &attr, args.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     posix_spawnattr_destroy(&attr);
+    ::close(log);
     if (rc != 0) throw IoError("cannot start '" + argv.front() + "': " + std::strerror(rc));
     return pid;
 }

@@ -53,13 +53,16 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
     if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "host");
     const std::string tmp = fmt::format("{}.tmp.{}.{}", path, host, ::getpid());
     {
+        errno = 0;
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         out << text;
         out.flush();
         if (!out) {
+            const int error = errno; // of the open or write that failed (a full disk, a removed folder)
             std::error_code ec;
             std::filesystem::remove(tmp, ec);
-            throw IoError("cannot write '" + tmp + "'");
+            throw IoError("cannot write '" + path + "': " + std::strerror(error != 0 ? error : EIO) + " (writing '" +
+                          tmp + "', removed)");
         }
     }
     std::error_code ec;

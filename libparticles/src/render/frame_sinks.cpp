@@ -232,7 +232,9 @@ std::string tail(FILE* file, std::size_t max_bytes) {
 
 class VideoSink final : public AsyncSink {
 public:
-    explicit VideoSink(const VideoOptions& o) : m_options(o), m_temporary(detail::temporaryPathFor(o.path)) {
+    explicit VideoSink(const VideoOptions& o)
+        : m_options(o), m_temporary(detail::temporaryPathFor(o.path)),
+          m_folder(std::filesystem::path(o.path).parent_path().empty() ? "." : std::filesystem::path(o.path).parent_path().string()) {
         const std::string program = findProgram(o.ffmpeg);
         if (program.empty())
             throw IoError(o.ffmpeg + " not found on PATH (it encodes '" + o.path +
@@ -304,6 +306,12 @@ private:
     }
 
     void consume(const Image& frame, std::int64_t) override {
+        // ffmpeg goes on writing into a removed folder (an unlinked file) to the end of a long
+        // render, which then cannot be renamed: stop at the next frame instead (issue 18).
+        struct stat folder {};
+        if (::stat(m_folder.c_str(), &folder) != 0)
+            throw IoError("cannot write '" + m_options.path + "': its folder '" + m_folder + "' is gone (" +
+                          std::strerror(errno) + ")");
         const char* p = reinterpret_cast<const char*>(frame.rgba.data());
         std::size_t left = frame.rgba.size();
         while (left > 0) {
@@ -357,7 +365,8 @@ private:
 
     std::string explain(const std::string& worker_error) override {
         const int exit = wait();
-        return exit == 0 ? worker_error : failureMessage(exit);
+        const bool ours = worker_error.rfind("cannot write '", 0) == 0; // not ffmpeg's failure: the folder
+        return exit == 0 || ours ? worker_error : failureMessage(exit);
     }
 
     void discard() noexcept override {
@@ -368,6 +377,7 @@ private:
 
     VideoOptions m_options;
     std::string m_temporary;
+    std::string m_folder; // of the video
     FILE* m_stderr = nullptr;
     int m_pipe = -1;
     pid_t m_pid = -1;

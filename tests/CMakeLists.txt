@@ -222,6 +222,7 @@ add_executable(reliability_tests
   reliability/file_system_faults_test.cpp
   reliability/output_faults_test.cpp
   reliability/interrupt_test.cpp
+  reliability/kill_points_test.cpp
 )
 target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR}
   ${HDF5_INCLUDE_DIRS})

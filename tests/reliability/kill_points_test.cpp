@@ -1,0 +1,101 @@
+// Issue 18: 50 SIGKILLs spread over one run with frames and checkpoints (a frame and a checkpoint
+// every 20 steps, 300 disks): over its first 4,000 steps, then it is resumed to its end (8,000).
+// The run is killed, checked, resumed, killed again, … 50 times. The kill points are fixed by a seed: the step at which each kill is armed
+// (read from the run's progress lines), spread evenly over the run, then 0–12 ms more, so that
+// kills land in steps, frames, flushes and checkpoints alike.
+//
+// After each kill: h5py opens the file and its last complete frame equals the uninterrupted run's
+// frame of that step, bit for bit. At the end: the resumed run's state hash is the uninterrupted
+// run's, and so is every frame of the file, so each of the 50 resumptions continued bit for bit.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <csignal>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "reliability/fault_fixture.hpp"
+
+namespace particles::test {
+namespace {
+
+constexpr int kKilledSteps = 4000; // the kills are spread over these steps (201 frames of 300 disks)…
+constexpr int kTotalSteps = 8000;  // …of a run this long: a kill that comes late (a loaded machine
+                                   // lets the run go on after the step that armed it) cannot find it ended
+constexpr int kKills = 50;
+
+bool running(pid_t pid) { // without reaping it
+    siginfo_t info{};
+    return ::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0;
+}
+
+/// Every frame of `file` equals the frame of the same step in `reference`: "" or what differs.
+std::string framesDifferingFrom(const std::string& file, const std::string& reference,
+                                const std::string& out) {
+    const std::string script =
+        "import h5py, numpy, sys\n"
+        "f, r = h5py.File(sys.argv[1], 'r'), h5py.File(sys.argv[2], 'r')\n"
+        "n = int(f['particles/all'].attrs['frames'])\n"
+        "assert n == int(r['particles/all'].attrs['frames']), 'frames: %d' % n\n"
+        "for name in ('position', 'velocity'):\n"
+        "    a, b = f['particles/all/' + name], r['particles/all/' + name]\n"
+        "    assert numpy.array_equal(a['step'][:n], b['step'][:n]), name + ' steps differ'\n"
+        "    for k in range(n):\n"
+        "        assert numpy.array_equal(a['value'][k], b['value'][k]), '%s of frame %d differs' % (name, k)\n";
+    const int status = std::system(("/usr/bin/python3 -c " + shellQuote(script) + " " + shellQuote(file) + " " +
+                                    shellQuote(reference) + " > " + shellQuote(out) + " 2>&1").c_str());
+    return status == 0 ? "" : fileText(out);
+}
+
+TEST_F(Fault, FiftySigkillsOfOneRunEachLeaveAReadableFileThatResumesBitForBit) {
+    const std::string scene = writeScene("small.toml", smallBlocksScene(150));
+    const std::string hash = reference(scene, kTotalSteps);
+    std::mt19937 random(18);
+    std::uniform_int_distribution<int> extra_ms(0, 12);
+    std::vector<long> armed_at;
+    for (int k = 0; k < kKills; ++k) // evenly spread over 2 % … 98 % of the run, jittered by a frame
+        armed_at.push_back(std::lround(kKilledSteps * (0.02 + 0.96 * k / (kKills - 1))) +
+                           std::uniform_int_distribution<int>(-10, 10)(random));
+
+    const std::string file = path("killed.h5");
+    const std::vector<std::string> tail{"--steps", std::to_string(kTotalSteps), "--progress-every", "0.25%"};
+    int survived = 0;
+    long previous_checkpoint = -1;
+    for (int k = 0; k < kKills; ++k) {
+        SCOPED_TRACE("kill " + std::to_string(k) + ", armed at step " + std::to_string(armed_at[k]));
+        std::vector<std::string> args = k == 0 ? std::vector<std::string>{"run", scene, "--every", "20", "-o", file}
+                                               : std::vector<std::string>{"run", "--resume", file};
+        args.insert(args.end(), tail.begin(), tail.end());
+        const pid_t pid = startParticles(args, path("segment"));
+        ASSERT_GT(pid, 0);
+        const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (running(pid) && lastProgressStep(fileText(path("segment.err"))) < armed_at[k] &&
+               std::chrono::steady_clock::now() < give_up)
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        std::this_thread::sleep_for(std::chrono::milliseconds(extra_ms(random)));
+        ::kill(pid, SIGKILL);
+        const ChildResult r = waitParticles(pid, path("segment"));
+        ASSERT_EQ(r.signal, SIGKILL) << "the run ended by itself (status " << r.status << "): " << r.err << r.out;
+        const std::string view = h5pyView(file); // "FRAMES STEP CHECKPOINT_STEP"
+        EXPECT_EQ(view.rfind("error", 0), std::string::npos) << view;
+        std::istringstream fields(view);
+        long frames = 0, step = 0, checkpoint = 0;
+        fields >> frames >> step >> checkpoint;
+        EXPECT_EQ(checkpoint % 20, 0) << view;
+        EXPECT_GE(checkpoint, previous_checkpoint) << view; // a resumption never loses what a kill kept
+        previous_checkpoint = checkpoint;
+        survived += !HasFailure();
+    }
+    EXPECT_EQ(survived, kKills);
+    expectResumesBitForBit(file, kTotalSteps, hash);
+    EXPECT_EQ(framesDifferingFrom(file, path("reference.h5"), path("frames.out")), "");
+}
+
+} // namespace
+} // namespace particles::test

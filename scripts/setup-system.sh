@@ -16,6 +16,7 @@ packages=(
   python3-gsd       # `particles export --to gsd` writes through it (scripts/export-gsd); the interop tests read GSD with it
   lammps python3-paraview python3-mdanalysis   # the interop tests: LAMMPS, ParaView's XDMF reader, MDAnalysis open our files
   pybind11-dev python3-dev python3-pytest   # the Python module (python/, docs/python.md) and its pytest suite (ctest Python.*)
+  e2fsprogs mount   # Fault.FileSystemTurnedReadOnly…: mkfs.ext4 and a loop mount (tests/reliability/file_system_faults_test.cpp)
   clang-14 libclang-rt-14-dev   # the fuzz preset (tests/fuzz, scripts/fuzz.sh): libFuzzer and clang's ASan/UBSan runtimes are in libclang-rt-14-dev
 )
 

@@ -12,6 +12,7 @@ add_library(particles_core
   src/core/state_hash.cpp
   src/core/time_step.cpp
   src/effects/attractor.cpp
+  src/effects/contact_kernel.cpp
   src/effects/contacts.cpp
   src/effects/drag.cpp
   src/effects/gravity.cpp
@@ -69,6 +70,18 @@ endif()
 if(PARTICLES_WITH_STD_THREADS)
   target_sources(particles_core PRIVATE src/exec/std_thread.cpp)
   target_compile_definitions(particles_core PRIVATE PARTICLES_HAVE_STD_THREADS=1)
+endif()
+if(PARTICLES_WITH_HIGHWAY)
+  # The contact kernel's SIMD (src/effects/contact_kernel.cpp): Highway compiles it once per
+  # instruction set and picks one at run time, so the rest stays plain x86-64. The definition is
+  # on that file alone: the other objects do not change with the option.
+  find_package(hwy 1.0 CONFIG)
+  if(NOT hwy_FOUND)
+    message(FATAL_ERROR "PARTICLES_WITH_HIGHWAY needs Google Highway (Debian: libhwy-dev); "
+                        "or configure with -DPARTICLES_WITH_HIGHWAY=OFF (the scalar contact kernel)")
+  endif()
+  target_link_libraries(particles_core PRIVATE hwy::hwy)
+  set_source_files_properties(src/effects/contact_kernel.cpp PROPERTIES COMPILE_DEFINITIONS PARTICLES_HAVE_HIGHWAY=1)
 endif()
 if(PARTICLES_VALIDATE)
   target_compile_definitions(particles_core PRIVATE PARTICLES_VALIDATE=1)

@@ -7,6 +7,7 @@ packages=(
   g++ cmake make pkg-config git
   libeigen3-dev libtbb-dev libhdf5-dev hdf5-tools libtomlplusplus-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libhwy-dev        # the SIMD contact kernel (libparticles/src/effects/contact_kernel.cpp): Highway's run-time dispatch over SSE4/AVX2/AVX-512
   libosmesa6-dev ffmpeg
   python3 python3-h5py python3-matplotlib python3-numpy
   nlohmann-json3-dev  # metrics.json, params.json, run --metrics (apps/sweep/run_record.cpp, apps/run_metrics.cpp)

@@ -16,8 +16,10 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "effects/contact_kernel.hpp"
 #include "effects/effect.hpp"
 #include "grid/stripe_scheduler.hpp"
 #include "particles/scene.hpp"
@@ -219,6 +221,12 @@ private:
         Real* __restrict pfy = m_pair_fy.data();
         ctx.executor.parallelFor(chunks, [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
+            if constexpr (std::is_same_v<Real, float> && Mode == SqrtMode::Exact) {
+                // The SIMD kernel (effects/contact_kernel.hpp): the same bits as the loop below.
+                const PairKernelInput<Pos> in{p.x.data(), p.y.data(), p.radius.data(), vx, vy, p.id.data(), scale, m_law};
+                m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(listedPairForces(list, begin, end, in, pfx, pfy)), chunk};
+                return;
+            }
             Real best_delta = Real(0);
             for (std::size_t i = begin; i < end; ++i) {
                 const Real vxi = vx[i], vyi = vy[i];

@@ -25,6 +25,7 @@ add_executable(core_tests
   physics/numerics_test.cpp
   physics/precision_default_test.cpp
   effects/segments_test.cpp
+  effects/contact_kernel_test.cpp
 )
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/libparticles/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(core_tests PRIVATE particles::core GTest::gtest GTest::gmock)

@@ -15,43 +15,15 @@
 
 #include "grid/hash_grid.hpp"
 #include "grid/neighbour_list.hpp"
+#include "support/scene_text.hpp"
 #include "support/world_fixture.hpp"
 
 namespace particles::test {
 namespace {
 
-std::string readFile(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-/// `key = old` replaced by `key = value` in the TOML text (the key must be there).
-std::string withLine(std::string toml, const std::string& old_line, const std::string& new_line) {
-    const std::size_t at = toml.find(old_line);
-    if (at == std::string::npos) {
-        ADD_FAILURE() << "no line " << old_line;
-        return toml;
-    }
-    return toml.replace(at, old_line.size(), new_line);
-}
-
 /// A [contacts] table's extra keys inserted right after its header.
 std::string withContactKeys(std::string toml, const std::string& keys) {
     return withLine(std::move(toml), "[contacts]\n", "[contacts]\n" + keys + "\n");
-}
-
-std::uint64_t hashAfter(const std::string& toml, const BackendConfig& config, std::int64_t steps, int reorder_every,
-                        std::int64_t* rebuilds = nullptr) {
-    SimulationOptions options;
-    options.reorder_every = reorder_every;
-    TestWorld w = makeWorld(toml, config.backend, config.threads, options);
-    w->advance(steps);
-    if (rebuilds) *rebuilds = w->gridInfo().rebuilds;
-    Snapshot s;
-    w->snapshot(s);
-    return stateHash(s);
 }
 
 /// The list itself against a brute force over every pair: each row holds exactly the disks within
@@ -171,30 +143,6 @@ std::int64_t expectNoMissedContact(const std::string& toml, std::int64_t steps, 
     }
     EXPECT_GT(w->gridInfo().rebuilds, 1);
     return most;
-}
-
-/// A dense elastic gas: σ = 100 m/s per component, dt = 2e-4 s: the typical disk moves 0.03 m
-/// a step, a diameter (0.6–1.2 m) in 20 to 40 steps; the fast tail several times that.
-std::string gasScene(const char* precision) {
-    return std::string(R"([world]
-size = [40.0, 40.0]
-[time]
-dt = 2e-4
-steps = 1
-precision = ")") + precision + R"("
-[[particles]]
-spawn = "hex"
-count = 600
-radius = [0.3, 0.6]
-spacing = 1.4
-velocity = [0.0, 0.0]
-velocity_spread = 100.0
-region = [0.0, 0.0, 40.0, 40.0]
-[contacts]
-stiffness = 1e6
-[walls]
-stiffness = 1e6
-)";
 }
 
 TEST(NeighbourList, NeverMissesAContactInAFastGas) {

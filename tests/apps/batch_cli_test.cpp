@@ -112,7 +112,9 @@ TEST_F(BatchCli, VersionHasEveryField) {
     EXPECT_TRUE(std::regex_match(f.at("git_commit"), std::regex("[0-9a-f]{12}(-dirty)?|unknown"))) << f.at("git_commit");
     EXPECT_TRUE(std::regex_match(f.at("hdf5"), std::regex("[0-9]+\\.[0-9]+\\.[0-9]+"))) << f.at("hdf5");
     EXPECT_NE(f.at("backends").find("serial"), std::string::npos);
-    EXPECT_EQ(f.at("simd"), "none");
+    // The contact kernel's Highway targets and this CPU's choice among them, or none.
+    EXPECT_TRUE(std::regex_match(f.at("simd"), std::regex("none|[A-Z0-9_]+(,[A-Z0-9_]+)* \\(this CPU: [A-Z0-9_]+\\)")))
+        << f.at("simd");
     EXPECT_EQ(f.at("build_type"), PARTICLES_BUILD_TYPE);
     // A build tree finds the source tree's plot scripts (apps/plot_scripts.hpp).
     EXPECT_TRUE(fs::exists(fs::path(f.at("scripts")) / "plot-scaling")) << f.at("scripts");

@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "effects/contact_kernel.hpp"
 #include "particles/executor.hpp"
 #include "particles/version.hpp"
 #include "particles_git_commit.hpp" // generated at build time (cmake/git_commit.cmake)
@@ -37,7 +38,7 @@ std::vector<BuildField> coreBuildInfo() {
         {"compiler", PARTICLES_COMPILER},
         {"build_type", PARTICLES_BUILD_TYPE},
         {"backends", backends},
-        {"simd", "none"},
+        {"simd", detail::simdBuildInfo()},
 #ifdef PARTICLES_HAVE_TBB
         {"tbb", TBB_VERSION_STRING},
 #else

@@ -180,6 +180,14 @@ void restrictSimdTargets(std::int64_t bits) {
     hwy::GetChosenTarget().Update(hwy::SupportedTargets());
 }
 std::string activeSimdTarget() { return HWY_DYNAMIC_DISPATCH(targetName)(); }
+std::string simdBuildInfo() {
+    std::string compiled;
+    for (std::int64_t targets = HWY_TARGETS; targets != 0; targets &= targets - 1) {
+        if (!compiled.empty()) compiled += ',';
+        compiled += hwy::TargetName(targets & -targets);
+    }
+    return compiled + " (this CPU: " + activeSimdTarget() + ")";
+}
 #else
 float pairForces(const std::uint32_t* owner, const std::uint32_t* partner, std::size_t count,
                  const PairKernelInput<float>& in, float* fx, float* fy) {
@@ -192,6 +200,7 @@ float pairForces(const std::uint32_t* owner, const std::uint32_t* partner, std::
 std::vector<SimdTarget> simdTargets() { return {}; }
 void restrictSimdTargets(std::int64_t) {}
 std::string activeSimdTarget() { return "scalar"; }
+std::string simdBuildInfo() { return "none"; }
 #endif
 
 float pairForcesScalar(const std::uint32_t* owner, const std::uint32_t* partner, std::size_t count,

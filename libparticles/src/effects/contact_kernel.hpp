@@ -69,6 +69,9 @@ std::vector<SimdTarget> simdTargets();
 void restrictSimdTargets(std::int64_t bits);
 /// The name of the target the next pairForces() call runs ("scalar" without Highway).
 std::string activeSimdTarget();
+/// The build-info line: the targets compiled in, best first, and the one this CPU runs
+/// ("AVX3,AVX2,SSE4,SSSE3,SCALAR (this CPU: AVX3)"); "none" in a build without Highway.
+std::string simdBuildInfo();
 /// listedPairForces() through pairForcesScalar() instead of the kernel (true) or not: the
 /// reference of the whole-run tests. For tests: it applies to the whole process.
 void useScalarPairForces(bool scalar);

@@ -16,6 +16,7 @@
 #include "grid/hash_grid.hpp"
 #include "grid/neighbour_list.hpp"
 #include "support/scene_text.hpp"
+#include "support/state_hash_after.hpp"
 #include "support/world_fixture.hpp"
 
 namespace particles::test {
@@ -87,12 +88,12 @@ TEST(NeighbourList, ResultsDoNotDependOnSkinReorderCadenceBackendOrThreads) {
         const std::string toml =
             withLine(scene, "precision = \"float32\"", std::string("precision = \"") + precision + "\"");
         std::int64_t rebuilds_auto = 0, rebuilds_zero = 0;
-        const std::uint64_t reference = hashAfter(toml, {"serial", 1}, 300, 16, &rebuilds_auto);
+        const std::uint64_t reference = stateHashAfter(toml, {"serial", 1}, 300, 16, &rebuilds_auto);
         for (const char* skin : {"0.0", "0.02", "0.6"}) {
             for (const int reorder : {1, 7, 0}) {
                 SCOPED_TRACE(std::string("skin ") + skin + ", reorder every " + std::to_string(reorder));
                 std::int64_t rebuilds = 0;
-                EXPECT_EQ(hashAfter(withContactKeys(toml, std::string("skin = ") + skin), {"serial", 1}, 300, reorder, &rebuilds),
+                EXPECT_EQ(stateHashAfter(withContactKeys(toml, std::string("skin = ") + skin), {"serial", 1}, 300, reorder, &rebuilds),
                           reference);
                 if (std::string(skin) == "0.0") rebuilds_zero = rebuilds;
             }
@@ -102,7 +103,7 @@ TEST(NeighbourList, ResultsDoNotDependOnSkinReorderCadenceBackendOrThreads) {
         EXPECT_LT(rebuilds_auto, 150);
         for (const auto& config : allBackendConfigs()) {
             SCOPED_TRACE(config.backend + " x " + std::to_string(config.threads));
-            EXPECT_EQ(hashAfter(toml, config, 300, 16), reference);
+            EXPECT_EQ(stateHashAfter(toml, config, 300, 16), reference);
         }
     }
 }
@@ -186,7 +187,7 @@ stiffness = 1e5
     std::int64_t rebuilds_big = 0, rebuilds_none = 0;
     // 0.04 m per step, 35 cells of 1.3 m: the gap of 19 m closes at step 475; 700 steps see the
     // rebound too.
-    EXPECT_EQ(hashAfter(big_skin, {"serial", 1}, 700, 16, &rebuilds_big), hashAfter(no_skin, {"serial", 1}, 700, 16, &rebuilds_none));
+    EXPECT_EQ(stateHashAfter(big_skin, {"serial", 1}, 700, 16, &rebuilds_big), stateHashAfter(no_skin, {"serial", 1}, 700, 16, &rebuilds_none));
     EXPECT_EQ(rebuilds_none, 701);
     // About every fourth step (0.04 m per step against skin/2 = 0.15 m).
     EXPECT_LT(rebuilds_big, 250);

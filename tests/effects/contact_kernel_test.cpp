@@ -14,6 +14,7 @@
 
 #include "effects/contact_kernel.hpp"
 #include "support/scene_text.hpp"
+#include "support/state_hash_after.hpp"
 #include "support/world_fixture.hpp"
 
 namespace particles::test {
@@ -185,7 +186,7 @@ void expectTheScalarStateOnEveryTarget(const std::string& toml) {
     const std::vector<detail::SimdTarget> targets = targetsToTest();
     const std::int64_t steps = 150;
     detail::useScalarPairForces(true);
-    const std::uint64_t reference = hashAfter(toml, {"serial", 1}, steps, 16);
+    const std::uint64_t reference = stateHashAfter(toml, {"serial", 1}, steps, 16);
     detail::useScalarPairForces(false);
     const std::vector<std::string> backends = availableBackends();
     const std::string parallel = *std::find_if(backends.begin(), backends.end(), [](const std::string& b) { return b != "serial"; });
@@ -193,14 +194,14 @@ void expectTheScalarStateOnEveryTarget(const std::string& toml) {
     for (const auto& t : targets) {
         SCOPED_TRACE(t.name);
         detail::restrictSimdTargets(t.bits);
-        EXPECT_EQ(hashAfter(toml, {"serial", 1}, steps, 16), reference);
-        EXPECT_EQ(hashAfter(other_skin, {"serial", 1}, steps, 1), reference);
-        EXPECT_EQ(hashAfter(toml, {parallel, 2}, steps, 7), reference) << parallel;
+        EXPECT_EQ(stateHashAfter(toml, {"serial", 1}, steps, 16), reference);
+        EXPECT_EQ(stateHashAfter(other_skin, {"serial", 1}, steps, 1), reference);
+        EXPECT_EQ(stateHashAfter(toml, {parallel, 2}, steps, 7), reference) << parallel;
     }
     detail::restrictSimdTargets(0);
     for (const auto& backend : backends) {
         if (backend == "serial") continue;
-        EXPECT_EQ(hashAfter(toml, {backend, 2}, steps, 16), reference) << backend;
+        EXPECT_EQ(stateHashAfter(toml, {backend, 2}, steps, 16), reference) << backend;
     }
 }
 

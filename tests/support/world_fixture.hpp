@@ -50,20 +50,6 @@ inline TestWorld makeWorld(const std::string& toml, const std::string& backend =
     return w;
 }
 
-/// The state hash after the given steps of the scene on the given backend, arrays reordered every
-/// reorder_every steps; rebuilds, when given, gets the neighbour list's build count.
-inline std::uint64_t hashAfter(const std::string& toml, const BackendConfig& config, std::int64_t steps, int reorder_every,
-                               std::int64_t* rebuilds = nullptr) {
-    SimulationOptions options;
-    options.reorder_every = reorder_every;
-    TestWorld w = makeWorld(toml, config.backend, config.threads, options);
-    w->advance(steps);
-    if (rebuilds) *rebuilds = w->gridInfo().rebuilds;
-    Snapshot s;
-    w->snapshot(s);
-    return stateHash(s);
-}
-
 /// Turns the FP traps of tests/support/test_main.cpp off for a scope (cases that provoke NaN).
 class FpTrapsOff {
 public:

@@ -15,43 +15,16 @@
 
 #include "grid/hash_grid.hpp"
 #include "grid/neighbour_list.hpp"
+#include "support/scene_text.hpp"
+#include "support/state_hash_after.hpp"
 #include "support/world_fixture.hpp"
 
 namespace particles::test {
 namespace {
 
-std::string readFile(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-/// `key = old` replaced by `key = value` in the TOML text (the key must be there).
-std::string withLine(std::string toml, const std::string& old_line, const std::string& new_line) {
-    const std::size_t at = toml.find(old_line);
-    if (at == std::string::npos) {
-        ADD_FAILURE() << "no line " << old_line;
-        return toml;
-    }
-    return toml.replace(at, old_line.size(), new_line);
-}
-
 /// A [contacts] table's extra keys inserted right after its header.
 std::string withContactKeys(std::string toml, const std::string& keys) {
     return withLine(std::move(toml), "[contacts]\n", "[contacts]\n" + keys + "\n");
-}
-
-std::uint64_t hashAfter(const std::string& toml, const BackendConfig& config, std::int64_t steps, int reorder_every,
-                        std::int64_t* rebuilds = nullptr) {
-    SimulationOptions options;
-    options.reorder_every = reorder_every;
-    TestWorld w = makeWorld(toml, config.backend, config.threads, options);
-    w->advance(steps);
-    if (rebuilds) *rebuilds = w->gridInfo().rebuilds;
-    Snapshot s;
-    w->snapshot(s);
-    return stateHash(s);
 }
 
 /// The list itself against a brute force over every pair: each row holds exactly the disks within
@@ -115,12 +88,12 @@ TEST(NeighbourList, ResultsDoNotDependOnSkinReorderCadenceBackendOrThreads) {
         const std::string toml =
             withLine(scene, "precision = \"float32\"", std::string("precision = \"") + precision + "\"");
         std::int64_t rebuilds_auto = 0, rebuilds_zero = 0;
-        const std::uint64_t reference = hashAfter(toml, {"serial", 1}, 300, 16, &rebuilds_auto);
+        const std::uint64_t reference = stateHashAfter(toml, {"serial", 1}, 300, 16, &rebuilds_auto);
         for (const char* skin : {"0.0", "0.02", "0.6"}) {
             for (const int reorder : {1, 7, 0}) {
                 SCOPED_TRACE(std::string("skin ") + skin + ", reorder every " + std::to_string(reorder));
                 std::int64_t rebuilds = 0;
-                EXPECT_EQ(hashAfter(withContactKeys(toml, std::string("skin = ") + skin), {"serial", 1}, 300, reorder, &rebuilds),
+                EXPECT_EQ(stateHashAfter(withContactKeys(toml, std::string("skin = ") + skin), {"serial", 1}, 300, reorder, &rebuilds),
                           reference);
                 if (std::string(skin) == "0.0") rebuilds_zero = rebuilds;
             }
@@ -130,7 +103,7 @@ TEST(NeighbourList, ResultsDoNotDependOnSkinReorderCadenceBackendOrThreads) {
         EXPECT_LT(rebuilds_auto, 150);
         for (const auto& config : allBackendConfigs()) {
             SCOPED_TRACE(config.backend + " x " + std::to_string(config.threads));
-            EXPECT_EQ(hashAfter(toml, config, 300, 16), reference);
+            EXPECT_EQ(stateHashAfter(toml, config, 300, 16), reference);
         }
     }
 }
@@ -171,30 +144,6 @@ std::int64_t expectNoMissedContact(const std::string& toml, std::int64_t steps, 
     }
     EXPECT_GT(w->gridInfo().rebuilds, 1);
     return most;
-}
-
-/// A dense elastic gas: σ = 100 m/s per component, dt = 2e-4 s: the typical disk moves 0.03 m
-/// a step, a diameter (0.6–1.2 m) in 20 to 40 steps; the fast tail several times that.
-std::string gasScene(const char* precision) {
-    return std::string(R"([world]
-size = [40.0, 40.0]
-[time]
-dt = 2e-4
-steps = 1
-precision = ")") + precision + R"("
-[[particles]]
-spawn = "hex"
-count = 600
-radius = [0.3, 0.6]
-spacing = 1.4
-velocity = [0.0, 0.0]
-velocity_spread = 100.0
-region = [0.0, 0.0, 40.0, 40.0]
-[contacts]
-stiffness = 1e6
-[walls]
-stiffness = 1e6
-)";
 }
 
 TEST(NeighbourList, NeverMissesAContactInAFastGas) {
@@ -238,7 +187,7 @@ stiffness = 1e5
     std::int64_t rebuilds_big = 0, rebuilds_none = 0;
     // 0.04 m per step, 35 cells of 1.3 m: the gap of 19 m closes at step 475; 700 steps see the
     // rebound too.
-    EXPECT_EQ(hashAfter(big_skin, {"serial", 1}, 700, 16, &rebuilds_big), hashAfter(no_skin, {"serial", 1}, 700, 16, &rebuilds_none));
+    EXPECT_EQ(stateHashAfter(big_skin, {"serial", 1}, 700, 16, &rebuilds_big), stateHashAfter(no_skin, {"serial", 1}, 700, 16, &rebuilds_none));
     EXPECT_EQ(rebuilds_none, 701);
     // About every fourth step (0.04 m per step against skin/2 = 0.15 m).
     EXPECT_LT(rebuilds_big, 250);

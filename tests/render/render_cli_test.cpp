@@ -335,6 +335,15 @@ TEST_F(RenderCli, ColorByGroupIdAndForce) {
     EXPECT_FALSE(fs::exists(path("b.png")));
 }
 
+/// Where on the map `colour` is, as a fraction of the scale: of the samples with that colour, the
+/// one nearest mid-scale (the map repeats a colour over neighbouring samples); -1 if none has it.
+double midScaleFraction(const Colormap& map, Rgba8 colour) {
+    int best = -1;
+    for (int k = 0; k < Colormap::kSamples; ++k)
+        if (map.samples()[k] == colour) best = best < 0 || std::abs(k - 511) < std::abs(best - 511) ? k : best;
+    return best < 0 ? -1.0 : best / double(Colormap::kSamples - 1);
+}
+
 // The spin colours (issue 13): a disk rolling down the floor under gravity tilted by 30° (an
 // incline, walls.friction = 0.5) turns at ω = −v/r with v = ⅔·g·sin 30°·t; one in free fall does
 // not turn. With render.max_spin = 2|ω| at t = 0.3 s the rolling disk sits mid-scale, drawn live
@@ -380,12 +389,7 @@ height = 60
     const Image image = readPng(path("live.png"));
     const Colormap& heat = Colormap::byName("heat");
     // The rolling disk: about (10.15, 1) after 0.3 s, pixel (20, 57); the map's colour at 0.5 ± 2 %.
-    const Rgba8 rolling = image.at(20, 57);
-    int best = -1;
-    for (int k = 0; k < Colormap::kSamples; ++k)
-        if (heat.samples()[k] == rolling) best = best < 0 || std::abs(k - 511) < std::abs(best - 511) ? k : best;
-    ASSERT_GE(best, 0) << "not a map colour";
-    EXPECT_NEAR(best / double(Colormap::kSamples - 1), 0.5, 0.02);
+    EXPECT_NEAR(midScaleFraction(heat, image.at(20, 57)), 0.5, 0.02);
     // The falling disk, at about (30.2, 24.6): pixel (60, 11), no spin.
     EXPECT_EQ(image.at(60, 11), heat.at(0.0));
 }
@@ -424,12 +428,7 @@ height = 60
     const Image image = readPng(path("f.png"));
     const Colormap& heat = Colormap::byName("heat");
     // Resting disk at (10, 1): pixel (20, 57); its colour is the map's at 0.5 ± 1 %.
-    const Rgba8 resting = image.at(20, 57);
-    int best = -1;
-    for (int k = 0; k < Colormap::kSamples; ++k)
-        if (heat.samples()[k] == resting) best = best < 0 || std::abs(k - 511) < std::abs(best - 511) ? k : best;
-    ASSERT_GE(best, 0) << "not a map colour";
-    EXPECT_NEAR(best / double(Colormap::kSamples - 1), 0.5, 0.01);
+    EXPECT_NEAR(midScaleFraction(heat, image.at(20, 57)), 0.5, 0.01);
     // Falling disk, at about (30, 24.6) after 0.3 s: pixel (60, 11).
     EXPECT_EQ(image.at(60, 11), heat.at(0.0));
 }

@@ -211,6 +211,18 @@ if(NOT PARTICLES_SANITIZE)
   endforeach()
 endif()
 
+# Issue 13 (docs/granular.md): oblique disk-wall impacts with friction against LAMMPS
+# gran/hooke/history, three angles of each case (sticking, the transition, sliding); the whole table
+# is perf/friction_validation/oblique_impact.py's. Skipped (77) without lmp.
+if(NOT PARTICLES_SANITIZE)
+  add_test(NAME FrictionValidation.ObliqueImpactsAgainstLammps
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/perf/friction_validation/oblique_impact.py
+            $<TARGET_FILE:particles> ${CMAKE_CURRENT_BINARY_DIR}/oblique_impact --angles 10,30,70
+            --tolerance 1e-9)
+  set_tests_properties(FrictionValidation.ObliqueImpactsAgainstLammps PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV}")
+endif()
+
 # Issue 18 (docs/reliability.md): checksums against damaged trajectories, resource limits
 # checked before allocating, faults injected while writing. Library-level cases and the binary
 # driven as a child process (exit status, messages, peak memory through wait4).

@@ -219,8 +219,9 @@ if(NOT PARTICLES_SANITIZE)
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/perf/friction_validation/oblique_impact.py
             $<TARGET_FILE:particles> ${CMAKE_CURRENT_BINARY_DIR}/oblique_impact --angles 10,30,70
             --tolerance 1e-9)
+  # no __pycache__ in the source tree (the script imports its LAMMPS module from there)
   set_tests_properties(FrictionValidation.ObliqueImpactsAgainstLammps PROPERTIES
-    SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV}")
+    SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV};PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # Issue 18 (docs/reliability.md): checksums against damaged trajectories, resource limits

@@ -6,12 +6,13 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "particles/errors.hpp"
+#include "support/scene_text.hpp"
+#include "support/state_hash_after.hpp"
 #include "support/world_fixture.hpp"
 
 namespace particles::test {
@@ -19,22 +20,6 @@ namespace {
 
 constexpr double kPi = 3.141592653589793;
 constexpr double kG = 9.81;
-
-std::string readFile(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-    const std::size_t at = text.find(from);
-    if (at == std::string::npos) {
-        ADD_FAILURE() << "no " << from;
-        return text;
-    }
-    return text.replace(at, from.size(), to);
-}
 
 /// A disk of radius 1 and mass π resting on the floor (the bottom wall, k = 1e5, normal damping
 /// ratio 0.5) under gravity tilted by theta: the floor is an incline of angle theta.
@@ -196,21 +181,9 @@ TEST(Friction, ImpactConservesAngularMomentumAboutTheOrigin) {
 
 std::string frictionalDeterminismScene(const std::string& precision) {
     std::string toml = readFile(PARTICLES_SOURCE_DIR "/perf/scenes/determinism.toml");
-    toml = replaced(toml, "precision = \"float32\"", "precision = \"" + precision + "\"");
-    toml = replaced(toml, "[contacts]\n", "[contacts]\nfriction = 0.5\n");
-    return replaced(toml, "[walls]\n", "[walls]\nfriction = 0.3\n");
-}
-
-std::uint64_t hashAfter(const std::string& toml, const BackendConfig& config, std::int64_t steps, int reorder_every,
-                        Checkpoint* checkpoint = nullptr) {
-    SimulationOptions options;
-    options.reorder_every = reorder_every;
-    TestWorld w = makeWorld(toml, config.backend, config.threads, options);
-    w->advance(steps);
-    if (checkpoint) w->checkpoint(*checkpoint);
-    Snapshot s;
-    w->snapshot(s);
-    return stateHash(s);
+    toml = withLine(toml, "precision = \"float32\"", "precision = \"" + precision + "\"");
+    toml = withLine(toml, "[contacts]\n", "[contacts]\nfriction = 0.5\n");
+    return withLine(toml, "[walls]\n", "[walls]\nfriction = 0.3\n");
 }
 
 TEST(Friction, SlipHistorySurvivesRebuildsReordersSkinsAndThreadsBitForBit) {
@@ -219,14 +192,19 @@ TEST(Friction, SlipHistorySurvivesRebuildsReordersSkinsAndThreadsBitForBit) {
     for (const char* precision : {"mixed", "float64"}) {
         SCOPED_TRACE(precision);
         const std::string toml = frictionalDeterminismScene(precision);
+        TestWorld w = makeWorld(toml);
+        w->advance(300);
         Checkpoint c;
-        const std::uint64_t reference = hashAfter(toml, {"serial", 1}, 300, 16, &c);
+        w->checkpoint(c);
+        Snapshot end;
+        w->snapshot(end);
+        const std::uint64_t reference = stateHash(end);
         EXPECT_GT(c.contact_a.size(), 1000u); // many contacts hold a slip at the end
-        EXPECT_NE(reference, hashAfter(replaced(toml, "friction = 0.5\n", ""), {"serial", 1}, 300, 16));
+        EXPECT_NE(reference, stateHashAfter(withLine(toml, "friction = 0.5\n", ""), {"serial", 1}, 300, 16));
         for (const char* skin : {"0.0", "0.02", "0.6"}) {
             for (const int reorder : {1, 0}) {
                 SCOPED_TRACE(std::string("skin ") + skin + ", reorder every " + std::to_string(reorder));
-                EXPECT_EQ(hashAfter(replaced(toml, "[contacts]\n", std::string("[contacts]\nskin = ") + skin + "\n"),
+                EXPECT_EQ(stateHashAfter(withLine(toml, "[contacts]\n", std::string("[contacts]\nskin = ") + skin + "\n"),
                                     {"serial", 1}, 300, reorder),
                           reference);
             }
@@ -234,7 +212,7 @@ TEST(Friction, SlipHistorySurvivesRebuildsReordersSkinsAndThreadsBitForBit) {
         for (const auto& config : allBackendConfigs()) {
             if (config.threads != 2 && config.threads != 3) continue;
             SCOPED_TRACE(config.backend + " x " + std::to_string(config.threads));
-            EXPECT_EQ(hashAfter(toml, config, 300, 16), reference);
+            EXPECT_EQ(stateHashAfter(toml, config, 300, 16), reference);
         }
     }
 }
@@ -299,17 +277,17 @@ TEST(Friction, SceneKeysAndTheSettingsFrictionCannotRunWith) {
     const Scene again = parseScene(sceneToToml(s), "resolved.toml");
     EXPECT_EQ(again.contacts.tangential.friction, 0.4);
     EXPECT_TRUE(again.contacts.tangential.tangential_stiffness_auto);
-    EXPECT_EQ(parseScene(replaced(base, "friction = 0.4\n", "friction = 0.4\ntangential_stiffness = 2e4\n"), "t.toml")
+    EXPECT_EQ(parseScene(withLine(base, "friction = 0.4\n", "friction = 0.4\ntangential_stiffness = 2e4\n"), "t.toml")
                   .contacts.tangential.stiffnessFor(1e5),
               2e4);
 
-    EXPECT_EQ(parseError(replaced(base, "friction = 0.4", "friction = -1")), "test.toml:15: contacts.friction: must be >= 0, got -1");
-    EXPECT_EQ(parseError(replaced(base, "friction = 0.4\n", "friction = 0.4\ntangential_stiffness = 0\n")),
+    EXPECT_EQ(parseError(withLine(base, "friction = 0.4", "friction = -1")), "test.toml:15: contacts.friction: must be >= 0, got -1");
+    EXPECT_EQ(parseError(withLine(base, "friction = 0.4\n", "friction = 0.4\ntangential_stiffness = 0\n")),
               "test.toml:16: contacts.tangential_stiffness: must be > 0 (a tangential spring of zero stiffness holds nothing)");
-    EXPECT_NE(parseError(replaced(base, "[contacts]\n", "[numerics]\nintegrator = \"velocity_verlet\"\n[contacts]\n"))
+    EXPECT_NE(parseError(withLine(base, "[contacts]\n", "[numerics]\nintegrator = \"velocity_verlet\"\n[contacts]\n"))
                   .find("test.toml:17: contacts.friction: friction needs numerics.integrator"),
               std::string::npos);
-    EXPECT_NE(parseError(replaced(base, "friction = 0.4\n", "friction = 0.4\nneighbour_list = false\n"))
+    EXPECT_NE(parseError(withLine(base, "friction = 0.4\n", "friction = 0.4\nneighbour_list = false\n"))
                   .find("test.toml:15: contacts.friction: friction keeps each contact's slip in the neighbour list"),
               std::string::npos);
 }
@@ -321,7 +299,7 @@ TEST(Friction, DefaultTangentialSpringKeepsTheTimeStepOfTheNormalOne) {
     const double dt0 = makeWorld(frictionless)->dt();
     EXPECT_EQ(makeWorld(obliquePair(0.4, 1.0, "\"auto\""))->dt(), dt0);
     const double dt_stiff =
-        makeWorld(replaced(obliquePair(0.4, 0.0, "\"auto\""), "friction = 0.4\n", "friction = 0.4\ntangential_stiffness = 1e5\n"))
+        makeWorld(withLine(obliquePair(0.4, 0.0, "\"auto\""), "friction = 0.4\n", "friction = 0.4\ntangential_stiffness = 1e5\n"))
             ->dt();
     EXPECT_NEAR(makeWorld(obliquePair(0.0, 0.0, "\"auto\""))->dt() / dt_stiff, std::sqrt(3.0), 1e-9);
 }

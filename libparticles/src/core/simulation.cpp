@@ -20,6 +20,7 @@
 #include <type_traits>
 
 #include "core/escape_report.hpp"
+#include "core/friction_state.hpp"
 #include "core/overlap_monitor.hpp"
 #include "core/particle_store.hpp"
 #include "core/pipeline.hpp"
@@ -180,7 +181,7 @@ public:
         });
         // ω keeps its step-centred value too: ω' = ω_n − ½·α·dt'.
         for (std::size_t i = 0; i < m_store.size() && m_store.rotating; ++i)
-            m_store.omega[i] = static_cast<Real>(spin(i) - 0.5 * double(m_store.torque[i]) * double(inverseInertia(i)) * dt);
+            m_store.omega[i] = static_cast<Real>(spin(i) - 0.5 * double(m_store.torque[i]) * double(inverseInertia(m_store, i)) * dt);
         m_time0 = time();
         m_step0 = m_step;
         m_dt = dt;
@@ -361,22 +362,7 @@ public:
         copy(m_store.radius, out.radius);
         copy(m_store.inv_mass, out.inv_mass);
         withForm([&](const auto& form) { form.save(out); });
-        if (m_store.rotating) {
-            copy(m_store.omega, out.omega);
-            copy(m_store.torque, out.torque);
-        } else {
-            out.omega.clear();
-            out.torque.clear();
-        }
-        const auto interleave = [n](bool on, const auto& arrays, std::vector<double>& to) {
-            const std::size_t per = arrays.size();
-            to.assign(on ? per * n : 0, 0.0);
-            for (std::size_t i = 0; i < n && on; ++i)
-                for (std::size_t k = 0; k < per; ++k) to[per * i + k] = arrays[k][i];
-        };
-        interleave(m_store.wall_friction, m_store.wall_slip, out.wall_slip);
-        interleave(m_store.segment_friction, m_store.segment_key, out.segment_key);
-        interleave(m_store.segment_friction, m_store.segment_slip, out.segment_slip);
+        saveFrictionState(m_store, out);
         out.contact_a.clear();
         out.contact_b.clear();
         out.contact_slip.clear();
@@ -405,7 +391,7 @@ public:
                               "trajectory files do not store: this run cannot resume from a file");
         if (c.list_last_reorder >= 0 && !(std::isfinite(c.list_drift) && c.list_drift >= 0.0))
             throw ConfigError("checkpoint list_drift " + num(c.list_drift) + " is not a length >= 0");
-        checkFrictionState(c, n);
+        checkFrictionState(c, m_store, n, m_total, m_scene.segments.size());
         // Checked before anything changes: a refused checkpoint leaves the state as it was.
         std::vector<bool> seen(m_total, false);
         for (const std::int64_t id : c.id) {
@@ -429,20 +415,10 @@ public:
                 m_store.radius[i] = static_cast<Real>(c.radius[i]);
                 m_store.inv_mass[i] = static_cast<Real>(c.inv_mass[i]);
                 form.load(c, i);
-                if (m_store.rotating) {
-                    m_store.omega[i] = static_cast<Real>(c.omega[i]);
-                    m_store.torque[i] = static_cast<Real>(c.torque[i]);
-                }
-                if (m_store.wall_friction)
-                    for (std::size_t k = 0; k < 4; ++k) m_store.wall_slip[k][i] = static_cast<Real>(c.wall_slip[4 * i + k]);
-                if (m_store.segment_friction)
-                    for (std::size_t k = 0; k < kSegmentSlots; ++k) {
-                        m_store.segment_key[k][i] = static_cast<Real>(c.segment_key[kSegmentSlots * i + k]);
-                        m_store.segment_slip[k][i] = static_cast<Real>(c.segment_slip[kSegmentSlots * i + k]);
-                    }
             }
             for (std::size_t i = 0; i < n; ++i) form.refresh(m_store, i, m_dt);
         });
+        loadFrictionState(c, m_store);
         m_step = c.step;
         m_monitor.restore(c.overlap);
         // A checkpoint taken after a setDt() carries a time that is not step·dt.
@@ -511,15 +487,9 @@ private:
 
     const NeighbourList* listOrNull() const { return m_use_list ? &m_list : nullptr; }
 
-    /// 1/I of slot i, a solid disk: I = ½ m r².
-    Real inverseInertia(std::size_t i) const {
-        const Real r = m_store.radius[i];
-        return Real(2) * m_store.inv_mass[i] / (r * r);
-    }
-
     /// The step-centred angular velocity ω_{n−1/2} + ½·α_n·dt of slot i, as velocity() is for v.
     double spin(std::size_t i) const {
-        return double(m_store.omega[i]) + 0.5 * double(m_store.torque[i]) * double(inverseInertia(i)) * m_dt;
+        return double(m_store.omega[i]) + 0.5 * double(m_store.torque[i]) * double(inverseInertia(m_store, i)) * m_dt;
     }
 
     /// The effects keep their per-pair state (the slip) by particle ids: the list's pairs are
@@ -533,40 +503,6 @@ private:
     void takePairState(Executor& executor) {
         const ObserveContext<Real, Pos> observe{m_store, &m_grid, executor, &m_list};
         for (const auto& e : m_effects) e->takePairState(observe);
-    }
-
-    /// A checkpoint's rotation and slip arrays fit this scene and this many disks (restore()).
-    void checkFrictionState(const Checkpoint& c, std::size_t n) const {
-        const auto expect = [&](const char* what, std::size_t size, std::size_t want) {
-            if (size != want)
-                throw ConfigError(std::string("checkpoint ") + what + " has " + std::to_string(size) + " values, " +
-                                  "the scene needs " + std::to_string(want) +
-                                  (want > 0 && size == 0 ? " (written without friction?)" : ""));
-        };
-        expect("omega", c.omega.size(), m_store.rotating ? n : 0);
-        expect("torque", c.torque.size(), m_store.rotating ? n : 0);
-        expect("wall_slip", c.wall_slip.size(), m_store.wall_friction ? 4 * n : 0);
-        expect("segment_key", c.segment_key.size(), m_store.segment_friction ? kSegmentSlots * n : 0);
-        expect("segment_slip", c.segment_slip.size(), m_store.segment_friction ? kSegmentSlots * n : 0);
-        const double segments = static_cast<double>(m_scene.segments.size());
-        for (const double key : c.segment_key)
-            if (!(key >= 0.0 && key <= segments && key == std::floor(key)))
-                throw ConfigError("checkpoint segment_key " + num(key) + " is not a segment of the scene (1.." +
-                                  num(segments) + ") or 0");
-        expect("contact_b", c.contact_b.size(), c.contact_a.size());
-        expect("contact_slip", c.contact_slip.size(), c.contact_a.size());
-        for (std::size_t k = 0; k < c.contact_a.size(); ++k) {
-            const std::int64_t a = c.contact_a[k], b = c.contact_b[k];
-            if (!(a >= 0 && a < b && static_cast<std::size_t>(b) < m_total && std::isfinite(c.contact_slip[k])) ||
-                (k > 0 && !(c.contact_a[k - 1] < a || (c.contact_a[k - 1] == a && c.contact_b[k - 1] < b))))
-                throw ConfigError("checkpoint contact " + std::to_string(k) + " (" + std::to_string(a) + ", " +
-                                  std::to_string(b) + ", slip " + num(c.contact_slip[k]) +
-                                  ") is not a pair of ids a < b of 0.." + std::to_string(m_total - 1) +
-                                  " in increasing order with a finite slip");
-        }
-        for (const auto* v : {&c.omega, &c.torque, &c.wall_slip, &c.segment_slip})
-            for (const double x : *v)
-                if (!std::isfinite(x)) throw ConfigError("checkpoint rotation or wall slip holds a value that is not finite");
     }
 
     /// The list of the grid just built; the drift since starts from zero.
@@ -657,7 +593,7 @@ private:
         // ω_{1/2} = ω_0 + ½·α_0·dt after the first update, as d is for the translation.
         if (m_store.rotating)
             for (std::size_t i = 0; i < m_store.size(); ++i)
-                m_store.omega[i] -= m_store.torque[i] * inverseInertia(i) * static_cast<Real>(0.5 * m_dt);
+                m_store.omega[i] -= m_store.torque[i] * inverseInertia(m_store, i) * static_cast<Real>(0.5 * m_dt);
     }
 
     IntegrateParams<Real> integrateParams() const {
@@ -711,7 +647,7 @@ private:
             phaseExecutor().parallelFor(chunks, [&](int chunk) {
                 const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
                 m_chunk_ok[chunk] = form.integrate(m_store, begin, end, k);
-                if (m_store.rotating) integrateRotation(begin, end, k.dt);
+                if (m_store.rotating) integrateRotation(m_store, begin, end, k.dt);
                 // The chunk is in cache: its longest step costs a read of d, for the list's drift.
                 if (m_use_list) m_chunk_step2[static_cast<std::size_t>(chunk)] = form.maxStep2(m_store, begin, end, k);
             });
@@ -730,16 +666,6 @@ private:
             m_chunk_ok[chunk] = 1;
         }
         if (left) removeLeavers();
-    }
-
-    /// ω += τ/I·dt, τ = 0: the lagged update of the translation (the ω of the step just taken).
-    void integrateRotation(std::size_t begin, std::size_t end, Real dt) {
-        Real* omega = m_store.omega.data();
-        Real* torque = m_store.torque.data();
-        for (std::size_t i = begin; i < end; ++i) {
-            omega[i] += torque[i] * inverseInertia(i) * dt;
-            torque[i] = Real(0);
-        }
     }
 
     /// The sides a disk's centre is past, as a bit mask (1 left, 2 right, 4 bottom, 8 top), or

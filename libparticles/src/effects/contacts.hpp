@@ -80,7 +80,7 @@ public:
     template <SqrtMode GeometryMode = Mode, class Store, class Touch, class Apart>
     static void forEachOwnedPair(const NeighbourList& list, std::size_t i, const Store& p, Touch&& touch, Apart&& apart) {
         const std::uint32_t q0 = list.pairBegin()[i], q1 = list.pairBegin()[i + 1];
-        const std::uint32_t* owned = list.partners() + list.offsets()[i + 1] - (q1 - q0); // the row's tail
+        const std::uint32_t* owned = list.ownedPartners(i);
         const auto xi = p.x[i], yi = p.y[i];
         const Real ri = p.radius[i];
         for (std::uint32_t q = q0; q < q1; ++q) {

@@ -43,7 +43,7 @@ void placeHeldSlips(const std::vector<HeldSlip>& held, const NeighbourList& list
     forEachSlot(executor, n, [&](std::size_t i) {
         const std::uint32_t q0 = list.pairBegin()[i], q1 = list.pairBegin()[i + 1];
         if (q0 == q1) return;
-        const std::uint32_t* owned = list.partners() + list.offsets()[i + 1] - (q1 - q0);
+        const std::uint32_t* owned = list.ownedPartners(i);
         const std::uint64_t owner = std::uint64_t(id[i]) << 32;
         auto h = std::lower_bound(held.begin(), held.end(), HeldSlip{owner, 0.0});
         for (std::uint32_t q = q0; q < q1 && h != held.end() && (h->key >> 32) == id[i]; ++q) {
@@ -222,7 +222,7 @@ private:
         const auto& p = ctx.store;
         for (std::size_t i = 0; i < p.size(); ++i) {
             const std::uint32_t q0 = list.pairBegin()[i], q1 = list.pairBegin()[i + 1];
-            const std::uint32_t* owned = list.partners() + list.offsets()[i + 1] - (q1 - q0);
+            const std::uint32_t* owned = list.ownedPartners(i);
             for (std::uint32_t q = q0; q < q1; ++q)
                 if (m_slip[q] != Real(0))
                     out.push_back({std::uint64_t(p.id[i]) << 32 | p.id[owned[q - q0]], static_cast<double>(m_slip[q])});

@@ -47,6 +47,10 @@ public:
     /// pairBegin()[i] … pairBegin()[i+1]: the pairs slot i owns (partners of higher id), its
     /// row's last entries in order.
     const std::uint32_t* pairBegin() const { return m_pair_begin.data(); }
+    /// The partners slot i owns, pairs pairBegin()[i] … pairBegin()[i+1] in that order: the tail of its row.
+    const std::uint32_t* ownedPartners(std::size_t i) const {
+        return m_partner.data() + m_offset[i + 1] - (m_pair_begin[i + 1] - m_pair_begin[i]);
+    }
     /// The pair of each entry of every row.
     const std::uint32_t* pairOf() const { return m_pair_of.data(); }
     /// Entries over all rows: twice the candidate pairs.

@@ -224,7 +224,18 @@ ResumeData readResumeDataOnce(const std::string& path) {
     std::vector<double>* arrays[] = {&c.x, &c.y, &c.dx, &c.dy, &c.ax, &c.ay, &c.radius, &c.inv_mass};
     for (std::size_t a = 0; a < std::size(arrays); ++a)
         *arrays[a] = readVector<double>(context, f, base + "/" + kArrays[a], H5T_NATIVE_DOUBLE, n);
-    // With friction, ω, torques and slips (io/checkpoint_friction.hpp); none in a frictionless file.
+    // With open sides the slot holds fewer disks than the file: the first @count entries.
+    c.total = n;
+    if (detail::attributeExists(f, base, detail::kSlotCountAttribute)) {
+        const auto count = detail::readAttribute<std::int64_t>(context, f, base, detail::kSlotCountAttribute, H5T_NATIVE_INT64);
+        if (count < 0 || count > n)
+            context.invalid("'" + base + "@" + detail::kSlotCountAttribute + "' = " + std::to_string(count) +
+                            " is not a count of 0.." + std::to_string(n) + " particles");
+        c.id.resize(static_cast<std::size_t>(count));
+        for (std::size_t a = 0; a < std::size(arrays); ++a) arrays[a]->resize(static_cast<std::size_t>(count));
+    }
+    // With friction, ω, torques and slips (io/checkpoint_friction.hpp) of the disks the slot
+    // holds (c.id, cut to @count above); none in a frictionless file.
     {
         std::vector<std::pair<detail::FrictionArray, std::vector<double>>> friction;
         for (const char* name : detail::kFrictionCheckpointDatasets) {
@@ -235,32 +246,8 @@ ResumeData readResumeDataOnce(const std::string& path) {
                 context.invalid("'" + array_path + "' does not hold a whole number of values per particle");
             friction.push_back({{name, values.size() / static_cast<std::size_t>(n)}, std::move(values)});
         }
-        Checkpoint counted; // the ids of the disks the slot holds (with open sides, its first @count)
-        counted.id = c.id;
-        if (detail::attributeExists(f, base, detail::kSlotCountAttribute)) {
-            const auto count = detail::readAttribute<std::int64_t>(context, f, base, detail::kSlotCountAttribute, H5T_NATIVE_INT64);
-            if (count >= 0 && count <= n) counted.id.resize(static_cast<std::size_t>(count));
-        }
-        if (const std::string error = detail::unpackFriction(friction, static_cast<std::size_t>(n), counted); !error.empty())
+        if (const std::string error = detail::unpackFriction(friction, static_cast<std::size_t>(n), c); !error.empty())
             context.invalid(error);
-        c.omega = std::move(counted.omega);
-        c.torque = std::move(counted.torque);
-        c.wall_slip = std::move(counted.wall_slip);
-        c.segment_key = std::move(counted.segment_key);
-        c.segment_slip = std::move(counted.segment_slip);
-        c.contact_a = std::move(counted.contact_a);
-        c.contact_b = std::move(counted.contact_b);
-        c.contact_slip = std::move(counted.contact_slip);
-    }
-    // With open sides the slot holds fewer disks than the file: the first @count entries.
-    c.total = n;
-    if (detail::attributeExists(f, base, detail::kSlotCountAttribute)) {
-        const auto count = detail::readAttribute<std::int64_t>(context, f, base, detail::kSlotCountAttribute, H5T_NATIVE_INT64);
-        if (count < 0 || count > n)
-            context.invalid("'" + base + "@" + detail::kSlotCountAttribute + "' = " + std::to_string(count) +
-                            " is not a count of 0.." + std::to_string(n) + " particles");
-        c.id.resize(static_cast<std::size_t>(count));
-        for (std::size_t a = 0; a < std::size(arrays); ++a) arrays[a]->resize(static_cast<std::size_t>(count));
     }
     // The overlap monitor's record; a file of an earlier version has none (zero: start afresh).
     double* reals[] = {&c.overlap.deepest, &c.overlap.warned};

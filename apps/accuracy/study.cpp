@@ -16,31 +16,34 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<Variant> makeCatalogue() {
     using K = VariantKind;
+    // The study measures each choice against the seed's method, lagged dashpot velocity included
+    // (docs/accuracy.md): the *_extrapolated rows are the engine's default dashpot velocity.
     const std::string f64 = "time.precision=float64", f32 = "time.precision=float32";
+    const std::string lagged = "numerics.dashpot_velocity=lagged";
     return {
-        {"float32", {f32}, K::Compare, false, "", "float32, displacement form, lagged dashpot, exact sqrt, force"},
-        {"float64", {f64}, K::Compare, false, "", "float64 throughout"},
-        {"float32_mixed", {"time.precision=mixed"}, K::Compare, false, "",
-         "the engine's default, precision mixed: float64 positions, float32 for everything else"},
-        {"float32_absolute", {f32, "numerics.state=absolute"}, K::Compare, false, "",
+        {"float32", {f32, lagged}, K::Compare, false, "", "float32, displacement form, lagged dashpot, exact sqrt, force"},
+        {"float64", {f64, lagged}, K::Compare, false, "", "float64 throughout, lagged dashpot"},
+        {"float32_mixed", {"time.precision=mixed", lagged}, K::Compare, false, "",
+         "precision mixed (the default): float64 positions, float32 for everything else; lagged dashpot"},
+        {"float32_absolute", {f32, "numerics.state=absolute", lagged}, K::Compare, false, "",
          "float32 with absolute previous positions (the seed's form)"},
         {"float32_extrapolated", {f32, "numerics.dashpot_velocity=extrapolated"}, K::Compare, false, "",
-         "dashpot sees v + a_prev*dt/2 (second order in e)"},
+         "dashpot sees v + a_prev*dt/2 (second order in e; the default)"},
         {"float64_extrapolated", {f64, "numerics.dashpot_velocity=extrapolated"}, K::Compare, false, "",
          "float64, extrapolated dashpot velocity"},
-        {"float32_rsqrt", {f32, "numerics.sqrt=rsqrt"}, K::Compare, false, "",
+        {"float32_rsqrt", {f32, "numerics.sqrt=rsqrt", lagged}, K::Compare, false, "",
          "fast reciprocal sqrt (magic + 1 Newton), delta = S - d (the seed's way)"},
-        {"float32_rsqrt_cf", {f32, "numerics.sqrt=rsqrt_cancellation_free"}, K::Compare, false, "",
+        {"float32_rsqrt_cf", {f32, "numerics.sqrt=rsqrt_cancellation_free", lagged}, K::Compare, false, "",
          "same rsqrt, delta = (S^2 - d^2)/(S + d)"},
-        {"float32_rsqrt_newton", {f32, "numerics.sqrt=rsqrt_newton"}, K::Compare, false, "",
+        {"float32_rsqrt_newton", {f32, "numerics.sqrt=rsqrt_newton", lagged}, K::Compare, false, "",
          "rsqrt with a second Newton step, delta = S - d"},
-        {"float32_impulse", {f32, "numerics.response=impulse"}, K::Compare, false, "",
+        {"float32_impulse", {f32, "numerics.response=impulse", lagged}, K::Compare, false, "",
          "the seed's response: previous positions moved pair by pair (Gauss-Seidel impulses)"},
-        {"float32_clamp", {f32}, K::Compare, true, "", "attractive dashpot tail cut, F = max(F, 0); against docs/numerics.md 2.2"},
-        {"float64_clamp", {f64}, K::Compare, true, "", "float64, clamped; against docs/numerics.md 2.2"},
-        {"velocity_verlet", {f64, "numerics.integrator=velocity_verlet"}, K::Consistency, false, "float64",
+        {"float32_clamp", {f32, lagged}, K::Compare, true, "", "attractive dashpot tail cut, F = max(F, 0); against docs/numerics.md 2.2"},
+        {"float64_clamp", {f64, lagged}, K::Compare, true, "", "float64, clamped; against docs/numerics.md 2.2"},
+        {"velocity_verlet", {f64, "numerics.integrator=velocity_verlet", lagged}, K::Consistency, false, "float64",
          "consistency: must give float64 position Verlet's positions"},
-        {"symplectic_euler", {f64, "numerics.integrator=symplectic_euler"}, K::Consistency, false, "float64",
+        {"symplectic_euler", {f64, "numerics.integrator=symplectic_euler", lagged}, K::Consistency, false, "float64",
          "consistency: must give float64 position Verlet's positions"},
         {"rk4_standalone", {}, K::Standalone, false, "",
          "negative control: classical RK4 of the 1D head-on collision, outside the engine (no cost column)"},

@@ -114,6 +114,10 @@ stiffness = {K_N!r}
 damping = {C_WALL!r}
 friction = {wall_friction!r}
 
+# LAMMPS's velocity Verlet gives its dashpots the half-step velocity: the lagged one here too.
+[numerics]
+dashpot_velocity = "lagged"
+
 [output]
 trajectory = "{traj}"
 every = {steps // 8}

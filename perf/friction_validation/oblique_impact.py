@@ -97,6 +97,11 @@ friction = {mu!r}
 tangential_stiffness = {K_T!r}
 tangential_damping = {C_T!r}
 
+# LAMMPS's velocity Verlet gives its dashpots the half-step velocity: the lagged one here too,
+# so that both codes do the same arithmetic (docs/granular.md).
+[numerics]
+dashpot_velocity = "lagged"
+
 [output]
 trajectory = "{traj}"
 every = {L['steps']}

@@ -220,6 +220,15 @@ std::string shell(const std::string& command) {
 
 // --- run: the default scene ---------------------------------------------------------------------
 
+TEST_F(Cli, DefaultSceneRunsToItsEndWithoutAWarning) {
+    // Issue 13: a newcomer's first run does not warn. The whole run (40,000 steps): the collapse's
+    // deepest impact overlaps 7.4 % of a radius, below the 10 % of contacts.overlap_warning.
+    const Result r = run("run " + quote(kDefaultScene) + " -o X.h5");
+    ASSERT_EQ(r.status, 0) << r.all();
+    EXPECT_LACKS(r.all(), "warning");
+    EXPECT_CONTAINS(r.out, "40000 steps");
+}
+
 TEST_F(Cli, RunDefaultSceneWritesSummaryAndH5mdLayout) {
     const Result r = run("run " + quote(kDefaultScene) + " --steps 200 -o X.h5");
     ASSERT_EQ(r.status, 0) << r.all();
@@ -267,9 +276,12 @@ TEST_F(Cli, RunDefaultSceneWritesSummaryAndH5mdLayout) {
     EXPECT_EQ(resume.checkpoint.step, 200);
     EXPECT_EQ(resume.checkpoint.id.size(), 4000u);
     EXPECT_EQ(resume.checkpoint.x.size(), 4000u);
-    EXPECT_EQ(resume.parameters.box[0], 300.0);
-    EXPECT_EQ(resume.parameters.box[1], 200.0);
+    EXPECT_EQ(resume.parameters.box[0], 400.0);
+    EXPECT_EQ(resume.parameters.box[1], 105.0);
     EXPECT_CONTAINS(resume.parameters.scene_toml, "[contacts]");
+    // The default extrapolated dashpot velocity: the checkpoint carries what --resume needs.
+    EXPECT_EQ(resume.checkpoint.dashpot_dx.size(), 4000u);
+    EXPECT_EQ(resume.checkpoint.dashpot_dy.size(), 4000u);
     for (double v : frame.position) ASSERT_TRUE(std::isfinite(v));
 }
 
@@ -1073,10 +1085,10 @@ TEST_F(Cli, SetShowsInInfosResolvedScene) {
     const double value = std::strtod(r.out.c_str() + key + 12, nullptr);
     EXPECT_EQ(value, 2e5);
     EXPECT_CONTAINS(r.out, "k = 200000");
-    // Only contacts changed: the walls keep 1e5.
+    // Only contacts changed: the walls keep the scene's 3e5.
     const std::size_t walls = r.out.find("\n[walls]\n");
     ASSERT_NE(walls, std::string::npos);
-    EXPECT_EQ(std::strtod(r.out.c_str() + r.out.find("stiffness = ", walls) + 12, nullptr), 1e5);
+    EXPECT_EQ(std::strtod(r.out.c_str() + r.out.find("stiffness = ", walls) + 12, nullptr), 3e5);
 }
 
 TEST_F(Cli, SetWithATypoSuggestsTheKey) {

@@ -44,7 +44,7 @@ struct PairSetup {
     double boost = 0.0;          ///< whole-scene velocity along x
     bool float32 = false;
     bool mixed = false;          ///< precision "mixed" (float64 positions), overrides float32
-    bool extrapolated = false;   ///< numerics.dashpot_velocity = "extrapolated"
+    bool lagged = false;         ///< numerics.dashpot_velocity = "lagged" (the default extrapolates)
     double density_light = 1.0;  ///< disk 0
     double density_heavy = 1.0;  ///< disk 1 (h06_mass_ratio.toml)
     double radius_heavy = 1.0;
@@ -57,7 +57,7 @@ Scene pairScene(const PairSetup& p, double gap) {
     Scene s = hardScene(p.mass_ratio_scene ? "h06_mass_ratio.toml" : "h05_pair_impact.toml");
     s.time.precision = p.mixed ? Precision::Mixed : p.float32 ? Precision::Float32 : Precision::Float64;
     s.world_size[0] += p.offset;
-    if (p.extrapolated) s.numerics.dashpot_velocity = DashpotVelocity::Extrapolated;
+    if (p.lagged) s.numerics.dashpot_velocity = DashpotVelocity::Lagged;
     const double m1 = massOf(p.density_light, kRadius), m2 = massOf(p.density_heavy, p.radius_heavy);
     const double m_eff = m1 * m2 / (m1 + m2);
     s.contacts.damping = dampingFor(p.zeta, kStiffness, m_eff);
@@ -306,18 +306,18 @@ TEST(HardH09FarFromOrigin, CollisionRestitutionMatchesTheOriginsInFloat64AndMixe
 
 TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConvention) {
     // ζ = 0.5 and 0.7, both conventions. Criterion: clamped F_n ≥ 0 at every step and e within
-    // 1 % of §2.2; unclamped e within 1 % of §2.1. The lagged dashpot's error is first order,
-    // ≈ C/N_c with C ≈ 2 at ζ = 0.5 (tests/physics/collision_test.cpp): 4 % at the default
-    // N_c = 50, so 1 % needs N_c ≈ 400 here. The default dt is recorded, the 1 % asserted at
-    // N_c = 2000 (dt = t_c/2000 via time.dt). At the default dt the second-order dashpot
-    // (numerics.dashpot_velocity = "extrapolated") is measured too: unclamped it meets the 1 %
-    // (measured 0.13 % and 0.99 %), clamped it does not (2.2 %, 3.8 %): the moment the clamped
-    // force reaches zero is resolved to one step, a first-order error of its own.
+    // 1 % of §2.2; unclamped e within 1 % of §2.1, asserted at N_c = 2000 (dt = t_c/2000 via
+    // time.dt). At the default dt ("auto": t_c/50, or less where the stable range of the
+    // extrapolated dashpot velocity asks, N_c ≈ 64 at ζ = 0.7) the default is asserted within
+    // 1 % unclamped at ζ = 0.5; at ζ = 0.7 and clamped it is not met (guards 3 % and 5 %): the
+    // onset, the release and the moment the clamped force reaches zero are resolved to one step,
+    // first-order errors of their own that cancel only at a whole number of steps per contact
+    // (docs/numerics.md §2.4). The lagged dashpot velocity is recorded beside it.
     const double omega0 = std::sqrt(kStiffness / (0.5 * kMass));
     for (double zeta : {0.5, 0.7}) {
         for (bool clamp : {true, false}) {
             const double e_ref = clamp ? clampedRestitution(zeta, omega0) : restitution(zeta);
-            double worst_fine = 0.0, worst_default = 0.0, worst_extrapolated = 0.0;
+            double worst_fine = 0.0, worst_default = 0.0, worst_lagged = 0.0;
             bool pulled = false;
             for (const BackendConfig& config : costlyBackendConfigs()) {
                 for (double phase : phases(2)) {
@@ -329,12 +329,12 @@ TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConve
                     ASSERT_TRUE(def.ended);
                     worst_default = std::max(worst_default, rel(def.e, e_ref));
                     pulled |= def.negative_force;
-                    PairSetup second_order = p;
-                    second_order.extrapolated = true;
-                    const Measured ext = runPair(second_order, config);
-                    ASSERT_TRUE(ext.ended);
-                    worst_extrapolated = std::max(worst_extrapolated, rel(ext.e, e_ref));
-                    if (clamp) pulled |= ext.negative_force;
+                    PairSetup first_order = p;
+                    first_order.lagged = true;
+                    const Measured lag = runPair(first_order, config);
+                    ASSERT_TRUE(lag.ended);
+                    worst_lagged = std::max(worst_lagged, rel(lag.e, e_ref));
+                    if (clamp) pulled |= lag.negative_force;
                     // Fine dt: the same scene with dt = t_c/2000.
                     Scene fine = pairScene(p, 1.0);
                     fine.time.dt_auto = false;
@@ -371,13 +371,15 @@ TEST(HardH11AttractiveTail, ClampedForceNeverPullsAndRestitutionFollowsEachConve
             const std::string what = std::string("pair zeta ") + (zeta == 0.5 ? "0.5" : "0.7") +
                                      (clamp ? " clamped (vs §2.2)" : " unclamped (vs §2.1)");
             recordFigure("H11", what + ", N_c = 2000: max |e - e_ref|/e_ref", worst_fine, "<= 0.01");
-            recordFigure("H11", what + ", default dt (N_c = 50): max |e - e_ref|/e_ref", worst_default,
-                         "<= 0.01 (NUMERICS); measured, not asserted at 1 %");
-            recordFigure("H11", what + ", default dt, dashpot_velocity = extrapolated: max |e - e_ref|/e_ref",
-                         worst_extrapolated,
-                         clamp ? "<= 0.01: NOT MET clamped (guard <= 0.05; the release is first order)" : "<= 0.01");
+            const bool met = !clamp && zeta == 0.5;
+            recordFigure("H11", what + ", default dt, dashpot_velocity = lagged: max |e - e_ref|/e_ref", worst_lagged,
+                         "measured, not asserted (first order)");
+            recordFigure("H11", what + ", default dt and dashpot velocity (extrapolated): max |e - e_ref|/e_ref",
+                         worst_default,
+                         met ? "<= 0.01" : clamp ? "<= 0.01: NOT MET clamped (guard <= 0.05; the release is first order)"
+                                              : "<= 0.01: NOT MET at zeta 0.7 (guard <= 0.03; onset and release to a step)");
             EXPECT_LE(worst_fine, 0.01) << what;
-            EXPECT_LE(worst_extrapolated, clamp ? 0.05 : 0.01) << what;
+            EXPECT_LE(worst_default, met ? 0.01 : clamp ? 0.05 : 0.03) << what;
             if (clamp) {
                 EXPECT_FALSE(pulled) << what << ": the clamped force pulled at some step";
             }

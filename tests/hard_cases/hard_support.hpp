@@ -112,8 +112,12 @@ inline double clampedRestitution(double zeta, double omega0) {
     return std::exp(-beta * t_f) * (beta * std::sin(omega_d * t_f) - omega_d * std::cos(omega_d * t_f)) / omega_d;
 }
 
-/// §1.2: the lagged-dashpot Verlet limit h = ω·dt < 2(√(1+ζ²) − ζ).
-inline double criticalProduct(double zeta) { return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta); }
+/// §1.2: the lagged-dashpot Verlet limit h = ω·dt < 2(√(1+ζ²) − ζ); with the extrapolated
+/// dashpot velocity (the default) the same at 2ζ, from the Jury conditions of its cubic.
+inline double criticalProduct(double zeta, bool extrapolated) {
+    const double z = extrapolated ? 2.0 * zeta : zeta;
+    return 2.0 * (std::sqrt(1.0 + z * z) - z);
+}
 
 /// Impact phases (j + ½)/count: the contact starts at a different point within a step each time.
 inline std::vector<double> phases(int count) {

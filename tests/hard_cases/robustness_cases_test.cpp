@@ -91,8 +91,9 @@ TEST(HardH01Coincident, HundredDisksAtOnePointSeparateWithoutNaN) {
 // ------------------------------------------------------------------------------------------------
 // H3: crowded cells against brute force
 
-/// Brute-force O(N²) accelerations of the contact law (k·δ − c·v_n along n, lagged velocity
-/// d/dt), in id order, and the number of touching pairs; walls added the same way.
+/// Brute-force O(N²) accelerations of the contact law (k·δ − c·v_n along n, v the velocity the
+/// dashpots see: the checkpoint's dashpot_dx/dt with the default extrapolated velocity, else the
+/// lagged d/dt), in id order, and the number of touching pairs; walls added the same way.
 struct BruteForce {
     std::vector<double> ax, ay;
     std::int64_t pairs = 0;
@@ -101,9 +102,12 @@ struct BruteForce {
 BruteForce bruteForce(const Scene& scene, const Checkpoint& c) {
     const std::size_t n = c.id.size();
     std::vector<double> x(n), y(n), vx(n), vy(n), r(n), im(n);
+    const bool extrapolated = !c.dashpot_dx.empty();
     for (std::size_t i = 0; i < n; ++i) {
         const auto id = static_cast<std::size_t>(c.id[i]);
-        x[id] = c.x[i], y[id] = c.y[i], vx[id] = c.dx[i] / c.dt, vy[id] = c.dy[i] / c.dt;
+        x[id] = c.x[i], y[id] = c.y[i];
+        vx[id] = (extrapolated ? c.dashpot_dx[i] : c.dx[i]) / c.dt;
+        vy[id] = (extrapolated ? c.dashpot_dy[i] : c.dy[i]) / c.dt;
         r[id] = c.radius[i], im[id] = c.inv_mass[i];
     }
     BruteForce b;

@@ -76,12 +76,15 @@ TEST(HardH07StiffLimit, SingleContactLimitWithinThreePercentOfTheDampedFormula) 
     // has grown 1000×, so divergence is judged on the linear contact (a bouncing disk would
     // saturate instead). Wall
     // m_eff = m: ω0 = √(k/m), predicted limit dt = 2(√(1+ζ²) − ζ)/ω0 (§1.2). Criterion: the
-    // located limit within ±3 % of it, at ζ = 0, 0.2, 0.5.
+    // located limit within ±3 % of it, at ζ = 0, 0.2, 0.5; with the extrapolated dashpot
+    // velocity (the default) the limit 2(√(1+4ζ²) − 2ζ)/ω0 of its third-order recurrence.
     const double omega0 = std::sqrt(kStiffness / kMass), delta_eq = kMass * kGravity / kStiffness;
     const std::int64_t steps = smallRun() ? 1000 : 2000;
     double worst = 0.0;
+    for (const DashpotVelocity dashpot : {DashpotVelocity::Lagged, DashpotVelocity::Extrapolated})
     for (double zeta : {0.0, 0.2, 0.5}) {
-        const double predicted = criticalProduct(zeta) / omega0;
+        const bool extrapolated = dashpot == DashpotVelocity::Extrapolated;
+        const double predicted = criticalProduct(zeta, extrapolated) / omega0;
         const std::vector<double> rest = {50.0, 1.0 - delta_eq};
         auto stable = [&](double f) {
             Scene s = hardScene("h15_wall_bounce.toml");
@@ -93,6 +96,7 @@ TEST(HardH07StiffLimit, SingleContactLimitWithinThreePercentOfTheDampedFormula) 
             s.groups[0].velocities = {{0.0, 0.0}};
             s.time.dt_auto = false;
             s.time.dt = f * predicted;
+            s.numerics.dashpot_velocity = dashpot;
             SimulationOptions options;
             options.force_dt = true;
             TestWorld w = makeHardWorld(s, "serial", 1, options);
@@ -100,10 +104,11 @@ TEST(HardH07StiffLimit, SingleContactLimitWithinThreePercentOfTheDampedFormula) 
         };
         const double located = locateLimit(stable, 0.85, 1.15, 8);
         worst = std::max(worst, std::abs(located - 1.0));
-        recordFigure("H7", std::string("disk on a floor, zeta ") + (zeta == 0 ? "0" : zeta == 0.2 ? "0.2" : "0.5") +
-                               ": located limit / 2(sqrt(1+z^2)-z)/w0",
+        recordFigure("H7", std::string("disk on a floor, ") + (extrapolated ? "extrapolated" : "lagged") + " dashpot, zeta " +
+                               (zeta == 0 ? "0" : zeta == 0.2 ? "0.2" : "0.5") +
+                               (extrapolated ? ": located limit / 2(sqrt(1+4z^2)-2z)/w0" : ": located limit / 2(sqrt(1+z^2)-z)/w0"),
                      located, "1 +- 0.03");
-        EXPECT_NEAR(located, 1.0, 0.03) << "zeta " << zeta;
+        EXPECT_NEAR(located, 1.0, 0.03) << "zeta " << zeta << (extrapolated ? " extrapolated" : " lagged");
     }
     (void)worst;
 }
@@ -179,8 +184,8 @@ TEST(HardH07StiffLimit, HexBoxLimitWithinThreePercentAndAutoDtBelowThreeTenths) 
     // 1e-4 m/s (displacements ~1e-6 R, far below every overlap: contacts never switch, the
     // dynamics is linear). Dashpots C = (c/k)·K (walls with the pairs' k and c), so each mode
     // is a §1.2 oscillator and the top one decides: ζ_top = ζ_pair·ω_max/ω_pair, limit
-    // dt = 2(√(1+ζ_top²) − ζ_top)/ω_max (§1.2–1.3). Criterion: located within ±3 % at ζ = 0,
-    // 0.2, 0.5 (serial bisects; each parallel backend at 2 threads must be stable at 0.97 and
+    // dt = 2(√(1+4ζ_top²) − 2ζ_top)/ω_max with the default extrapolated dashpot velocity
+    // (§1.2–1.3). Criterion: located within ±3 % at ζ = 0, 0.2, 0.5 (serial bisects; each parallel backend at 2 threads must be stable at 0.97 and
     // diverge at 1.03), and dt = "auto" ≤ 0.3 of the located limit.
     const BoxEquilibrium eq = boxEquilibrium();
     const double omega_pair = std::sqrt(2.0 * kStiffness / kMass);
@@ -190,7 +195,7 @@ TEST(HardH07StiffLimit, HexBoxLimitWithinThreePercentAndAutoDtBelowThreeTenths) 
     const std::int64_t steps = smallRun() ? 600 : 1000;
     for (double zeta : {0.0, 0.2, 0.5}) {
         const double zeta_top = zeta * eq.omega_max / omega_pair;
-        const double predicted = criticalProduct(zeta_top) / eq.omega_max;
+        const double predicted = criticalProduct(zeta_top, /*extrapolated=*/true) / eq.omega_max; // the default dashpot
         auto scene = [&](double f) {
             Scene s = hardScene("h07_hex_box.toml");
             s.contacts.damping = dampingFor(zeta, kStiffness, 0.5 * kMass);
@@ -224,7 +229,7 @@ TEST(HardH07StiffLimit, HexBoxLimitWithinThreePercentAndAutoDtBelowThreeTenths) 
             }
             const double located = locateLimit(stable, 0.85, 1.15, 6);
             EXPECT_NEAR(located, 1.0, 0.03) << "zeta " << zeta << " " << configName(config);
-            recordFigure("H7", "hex box, zeta " + z + ": located limit / 2(sqrt(1+zt^2)-zt)/w_max", located, "1 +- 0.03");
+            recordFigure("H7", "hex box, zeta " + z + ": located limit / 2(sqrt(1+4zt^2)-2zt)/w_max", located, "1 +- 0.03");
             TestWorld automatic = makeHardWorld(scene(0.0));
             const double ratio = automatic->dt() / (located * predicted);
             recordFigure("H7", "hex box, zeta " + z + ": dt auto / located limit", ratio, "<= 0.3");

@@ -139,6 +139,7 @@ struct PairRun {
     double phase = 0.0;             ///< in [0, 1): the initial gap is (2 + phase)·v0·dt
     double boost = 0.0;             ///< whole-scene velocity along x
     bool along_y = false;           ///< collision axis y instead of x
+    bool lagged = false;            ///< numerics.dashpot_velocity = "lagged" (the default extrapolates)
 };
 
 constexpr double kPairMassEff = 0.5 * kMass;
@@ -163,6 +164,7 @@ std::string pairScene(const PairRun& r, double gap, double dt) {
     toml += "velocities = [" + pair(u1, w1) + ", " + pair(u2, w2) + "]\n";
     toml += "[contacts]\nstiffness = " + num(kStiffness) + "\ndamping = " + num(c) + "\nclamp = " +
             (r.clamp ? "true" : "false") + "\n";
+    if (r.lagged) toml += "[numerics]\ndashpot_velocity = \"lagged\"\n";
     return toml;
 }
 
@@ -288,38 +290,45 @@ double logLogSlope(const std::vector<double>& n, const std::vector<double>& err)
     return (k * sxy - sx * sy) / (k * sxx - sx * sx);
 }
 
-TEST(Collision, ConvergenceOrderMatchesTheLaggedDashpot) {
-    // The dashpot sees the lagged velocity (x_n − x_{n−1})/dt, half a step old: e is first order
-    // at ζ > 0 and low on average over the impact phases (§2.4). The phase mean of |error| is
-    // fitted. At ζ = 0 there is no dashpot and t_c is second order.
-    // A second-order dashpot velocity (§1.2 caveat) would break the first check on purpose.
+TEST(Collision, ConvergenceOrderMatchesTheDashpotVelocity) {
+    // Lagged, the dashpot sees (x_n − x_{n−1})/dt, half a step old: e is first order at ζ > 0
+    // and low on average over the impact phases (§2.4). The default adds ½·a_prev·dt, which
+    // makes it second order. The phase mean of |error| is fitted. At ζ = 0 there is no dashpot
+    // and t_c is second order.
     const std::vector<double> steps = {25, 50, 100, 200};
     constexpr int kPhases = 8;
-    std::vector<double> e_err, t_err;
-    for (double n_c : steps) {
-        double sum_e = 0.0, sum_t = 0.0, signed_e = 0.0;
-        for (double phase : phases(kPhases)) {
-            PairRun damped{0.2, false, n_c, phase};
-            const Measured m = runPair(damped);
-            const double de = relative(m.e, unclampedReference(0.2, pairOmega0()).e);
-            sum_e += std::abs(de) / kPhases;
-            signed_e += de / kPhases;
+    for (const bool lagged : {true, false}) {
+        std::vector<double> e_err, t_err;
+        for (double n_c : steps) {
+            double sum_e = 0.0, sum_t = 0.0, signed_e = 0.0;
+            for (double phase : phases(kPhases)) {
+                PairRun damped{0.2, false, n_c, phase};
+                damped.lagged = lagged;
+                const Measured m = runPair(damped);
+                const double de = relative(m.e, unclampedReference(0.2, pairOmega0()).e);
+                sum_e += std::abs(de) / kPhases;
+                signed_e += de / kPhases;
 
-            PairRun elastic{0.0, false, n_c, phase};
-            const Measured m0 = runPair(elastic);
-            sum_t += std::abs(relative(m0.t_contact, unclampedReference(0.0, pairOmega0()).t_c)) / kPhases;
+                PairRun elastic{0.0, false, n_c, phase};
+                elastic.lagged = lagged;
+                const Measured m0 = runPair(elastic);
+                sum_t += std::abs(relative(m0.t_contact, unclampedReference(0.0, pairOmega0()).t_c)) / kPhases;
+            }
+            if (lagged) {
+                EXPECT_LT(signed_e, 0.0) << "the lagged dashpot over-damps on average: e comes out low (N_c " << n_c << ")";
+            }
+            e_err.push_back(sum_e);
+            t_err.push_back(sum_t);
+            std::printf("[ figures  ] %s N_c %5.0f: zeta 0.2 e err %.3e (C = %.3f)   zeta 0 t_c err %.3e\n",
+                        lagged ? "lagged      " : "extrapolated", n_c, sum_e, sum_e * n_c, sum_t);
         }
-        EXPECT_LT(signed_e, 0.0) << "the lagged dashpot over-damps on average: e comes out low (N_c " << n_c << ")";
-        e_err.push_back(sum_e);
-        t_err.push_back(sum_t);
-        std::printf("[ figures  ] N_c %5.0f: zeta 0.2 e err %.3e (C = %.3f)   zeta 0 t_c err %.3e\n", n_c, sum_e,
-                    sum_e * n_c, sum_t);
+        const double slope_e = -logLogSlope(steps, e_err), slope_t = -logLogSlope(steps, t_err);
+        std::printf("[ figures  ] %s order: zeta 0.2 e %.3f   zeta 0 t_c %.3f\n", lagged ? "lagged      " : "extrapolated",
+                    slope_e, slope_t);
+        EXPECT_GE(slope_e, lagged ? 0.8 : 1.8) << (lagged ? "lagged" : "extrapolated");
+        EXPECT_LE(slope_e, lagged ? 1.2 : 2.2) << (lagged ? "lagged" : "extrapolated");
+        EXPECT_GE(slope_t, 1.8);
     }
-    const double slope_e = -logLogSlope(steps, e_err), slope_t = -logLogSlope(steps, t_err);
-    std::printf("[ figures  ] order: zeta 0.2 e %.3f   zeta 0 t_c %.3f\n", slope_e, slope_t);
-    EXPECT_GE(slope_e, 0.8);
-    EXPECT_LE(slope_e, 1.2);
-    EXPECT_GE(slope_t, 1.8);
 }
 
 TEST(Collision, GalileanBoostLeavesRestitutionAndContactTimeUnchanged) {

@@ -145,8 +145,9 @@ std::string gasScene(const std::string& precision) {
 }
 
 TEST(NumericsIntegrator, VelocityVerletAndSymplecticEulerGiveThePositionsOfPositionVerlet) {
+    // Against the lagged dashpot velocity: the others' dashpots see the same half-step velocity.
     Snapshot ref, got;
-    TestWorld pv = world(gasScene("float64"), {});
+    TestWorld pv = world(gasScene("float64"), {"numerics.dashpot_velocity=lagged"});
     pv->advance(3000);
     pv->snapshot(ref);
     for (const char* integrator : {"velocity_verlet", "symplectic_euler"}) {
@@ -166,7 +167,7 @@ TEST(NumericsIntegrator, VelocityVerletAndSymplecticEulerGiveThePositionsOfPosit
 }
 
 TEST(NumericsIntegrator, RestitutionIsTheSameForEveryIntegrator) {
-    const double e = pairRestitution(0.2, 50, 0.4, {});
+    const double e = pairRestitution(0.2, 50, 0.4, {"numerics.dashpot_velocity=lagged"});
     for (const char* integrator : {"velocity_verlet", "symplectic_euler"})
         EXPECT_NEAR(pairRestitution(0.2, 50, 0.4, {std::string("numerics.integrator=") + integrator}), e, 1e-9)
             << integrator;
@@ -194,9 +195,9 @@ TEST(NumericsState, AbsoluteFloat32SwallowsGravityFarFromTheOrigin) {
 
 TEST(NumericsDashpot, ExtrapolatedVelocityIsSecondOrderInRestitution) {
     const double zeta = 0.2;
-    const double lagged50 = meanRestitutionError(zeta, 50, {});
-    const double extra50 = meanRestitutionError(zeta, 50, {"numerics.dashpot_velocity=extrapolated"});
-    const double extra100 = meanRestitutionError(zeta, 100, {"numerics.dashpot_velocity=extrapolated"});
+    const double lagged50 = meanRestitutionError(zeta, 50, {"numerics.dashpot_velocity=lagged"});
+    const double extra50 = meanRestitutionError(zeta, 50, {});
+    const double extra100 = meanRestitutionError(zeta, 100, {}); // the default
     EXPECT_GT(lagged50, 5e-3); // first order: ≈ 0.63/N_c (measured C, README)
     EXPECT_LT(extra50, 0.2 * lagged50);
     EXPECT_LT(extra100, 0.4 * extra50); // second order: ÷4 when N_c doubles (÷2 would be first)
@@ -279,6 +280,27 @@ TEST(NumericsForms, EveryFormIsBitIdenticalAcrossBackends) {
             w->snapshot(got);
             EXPECT_EQ(got.position, ref.position) << set << " on " << c.backend;
         }
+    }
+}
+
+TEST(NumericsDashpot, DefaultIsExtrapolatedWhereTheMethodAllowsIt) {
+    // Position Verlet's displacement form with the force response: extrapolated by default;
+    // the others have no a_prev to extrapolate from and keep the lagged velocity unless told.
+    const std::string t = pairScene(0.2, 1e-4, 0.0);
+    EXPECT_EQ(parseScene(t, "s.toml").numerics.dashpot_velocity, DashpotVelocity::Extrapolated);
+    EXPECT_TRUE(dashpotExtrapolates(parseScene(t, "s.toml").numerics));
+    for (const char* other : {"numerics.integrator=velocity_verlet", "numerics.integrator=symplectic_euler",
+                              "numerics.state=absolute", "numerics.response=impulse"}) {
+        const Scene s = parseScene(t, "s.toml", {other, "time.precision=float64"});
+        EXPECT_EQ(s.numerics.dashpot_velocity, DashpotVelocity::Lagged) << other;
+        EXPECT_FALSE(dashpotExtrapolates(s.numerics)) << other;
+    }
+    try {
+        (void)parseScene(t, "s.toml", {"time.precision=float64", "numerics.state=absolute",
+                                       "numerics.dashpot_velocity=extrapolated"});
+        FAIL() << "accepted";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("numerics.dashpot_velocity"), std::string::npos) << e.what();
     }
 }
 

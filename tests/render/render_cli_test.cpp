@@ -291,7 +291,7 @@ TEST_F(RenderCli, AutomaticScaleIsTheSameSimulatingAndFromATrajectory) {
         const std::size_t at = out.find("colours: ");
         return at == std::string::npos ? std::string() : out.substr(at, out.find(" (", at) - at);
     };
-    EXPECT_EQ(scaleLine(live.out), "colours: heat, speed 0 to 2 m/s") << live.out;
+    EXPECT_EQ(scaleLine(live.out), "colours: heat, speed 0 to 1 m/s") << live.out; // 0.062 s of the fall
     EXPECT_EQ(scaleLine(from.out), scaleLine(live.out)) << from.out;
     // Which frames set it: 9 every 50 steps, 3 every 200, over the same steps 0 … 400.
     EXPECT_CONTAINS(live.out, "over 9 frames, steps 0 … 400");

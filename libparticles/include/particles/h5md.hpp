@@ -74,6 +74,9 @@ struct RunParameters {
     /// gets `omega` and `torque` (N values), with walls.friction `wall_slip` (4 per disk), and
     /// with contacts.friction `contact_partner` and `contact_slip` (contact_slots per disk).
     bool rotation = false;
+    /// The extrapolated dashpot velocity (dashpotExtrapolates(), the default): each slot gets
+    /// `dashpot_dx` and `dashpot_dy` (N values), which --resume needs to continue bit for bit.
+    bool dashpot_extrapolated = false;
     bool wall_friction = false; ///< walls.friction > 0: the slots hold `wall_slip`
     /// A segment wall has friction: the slots hold `segment_key` and `segment_slip`, 4 per disk.
     bool segment_friction = false;

@@ -152,9 +152,12 @@ struct NumericsSettings {
     /// displacement: (x, d = x − x_prev); absolute: (x, x_prev), the seed's form, whose velocity
     /// x − x_prev loses digits far from the origin in float32.
     StateForm state = StateForm::Displacement;
-    /// lagged: the dashpot sees (x − x_prev)/dt; extrapolated: + ½·a_prev·dt (second order in e,
-    /// smaller stable range, docs/numerics.md §1.2).
-    DashpotVelocity dashpot_velocity = DashpotVelocity::Lagged;
+    /// extrapolated (the default): the dashpot sees (x − x_prev)/dt + ½·a_prev·dt, second order
+    /// in e, with the stable range of twice the damping (docs/numerics.md §1.2); lagged:
+    /// (x − x_prev)/dt, first order. Only position Verlet's displacement form with the force
+    /// response extrapolates (dashpotExtrapolates()); the scene reader makes the default lagged
+    /// for the others.
+    DashpotVelocity dashpot_velocity = DashpotVelocity::Extrapolated;
     /// exact: sqrt and δ = (S² − d²)/(S + d). rsqrt: 1/d from the bit trick with one Newton step
     /// (relative error ≤ 1.75e-3) and δ = S − d, the seed's way; rsqrt_cancellation_free: the
     /// same 1/d with δ = (S² − d²)/(S + d); rsqrt_newton: one more Newton step, δ = S − d.
@@ -288,6 +291,9 @@ PARTICLES_API const char* toString(SpawnKind kind);
 PARTICLES_API const char* toString(FrameFileFormat format);
 PARTICLES_API const char* toString(Precision precision);            ///< "float32", "float64", "mixed"
 PARTICLES_API const char* toString(StateForm state);                ///< "displacement", "absolute"
+/// The dashpots see the extrapolated velocity: dashpot_velocity = extrapolated under position
+/// Verlet, the displacement state and the force response (the one combination that has a_prev).
+PARTICLES_API bool dashpotExtrapolates(const NumericsSettings& numerics);
 PARTICLES_API const char* toString(DashpotVelocity velocity);       ///< "lagged", "extrapolated"
 PARTICLES_API const char* toString(SqrtMode mode);                  ///< "exact", "rsqrt", …
 PARTICLES_API const char* toString(CollisionResponse response);     ///< "force", "impulse"

@@ -86,9 +86,10 @@ struct Checkpoint {
     std::vector<double> ay;       ///< acceleration y per slot (unit: m/s²)
     std::vector<double> radius;   ///< per slot (unit: m)
     std::vector<double> inv_mass; ///< 1/m per slot (unit: 1/kg)
-    /// numerics.dashpot_velocity = "extrapolated" only: the accelerations of the step before
-    /// (a_prev), held in memory for the engine's own recovery; not stored in trajectory files.
-    std::vector<double> prev_ax, prev_ay; ///< a_prev per slot (extrapolated dashpot only)
+    /// The extrapolated dashpot velocity only (dashpotExtrapolates(), the default): per slot the
+    /// displacement its dashpots see next, d + ½·dt²·(a_prev + g) (unit: m); empty otherwise.
+    std::vector<double> dashpot_dx;
+    std::vector<double> dashpot_dy; ///< the same along y (unit: m)
     /// The overlap monitor's record up to this step; restore() continues from it.
     OverlapHistory overlap;
     /// The neighbour list's schedule: the bound on the disks' drift since its last build (unit:

@@ -56,6 +56,10 @@ std::string stateConflict(Precision precision, StateForm state) {
                "float64, not x_prev)";
     return {};
 }
+bool dashpotExtrapolates(const NumericsSettings& m) {
+    return m.dashpot_velocity == DashpotVelocity::Extrapolated && m.integrator == Integrator::PositionVerlet &&
+           m.state == StateForm::Displacement && m.response == CollisionResponse::Force;
+}
 const char* toString(DashpotVelocity velocity) {
     return velocity == DashpotVelocity::Extrapolated ? "extrapolated" : "lagged";
 }

@@ -387,8 +387,8 @@ public:
                               precisionName(kPrecisionBits));
         if (c.dt != m_dt) throw ConfigError("checkpoint dt " + num(c.dt, 17) + " differs from the scene's " + num(m_dt, 17));
         if (!withForm([&](const auto& form) { return form.canRestore(c, n); }))
-            throw ConfigError("numerics.dashpot_velocity = \"extrapolated\" needs the previous step's accelerations, which "
-                              "trajectory files do not store: this run cannot resume from a file");
+            throw ConfigError("checkpoint has no dashpot_dx/dashpot_dy, which numerics.dashpot_velocity = \"extrapolated\" "
+                              "(the default) needs: the state it holds is of a run with \"lagged\"");
         if (c.list_last_reorder >= 0 && !(std::isfinite(c.list_drift) && c.list_drift >= 0.0))
             throw ConfigError("checkpoint list_drift " + num(c.list_drift) + " is not a length >= 0");
         checkFrictionState(c, m_store, n, m_total, m_scene.segments.size());

@@ -39,9 +39,14 @@ std::pair<double, double> stiffestMode(double stiffness, double damping, const F
 
 double criticalProduct(double zeta) { return 2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta); }
 
+// The extrapolated velocity's recurrence is of third order (x, d, a_prev); its Jury conditions
+// reduce to the lagged limit at twice the damping (docs/numerics.md §1.2).
+double criticalProduct(double zeta, bool extrapolated) { return criticalProduct(extrapolated ? 2.0 * zeta : zeta); }
+
 TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSpring>& obstacles, double mass_min,
                              double radius_min, double radius_max, bool force, std::vector<std::string>* warnings) {
     TimeStepInfo info;
+    const bool extrapolated = dashpotExtrapolates(scene.numerics);
     info.mass_min = mass_min;
     info.radius_max = radius_max;
     info.radius_min = radius_min;
@@ -81,10 +86,10 @@ TimeStepInfo analyseTimeStep(const Scene& scene, const std::vector<ObstacleSprin
         for (const ObstacleSpring& o : obstacles) omega2 = std::max(omega2, (3.0 * k + o.stiffness) / mass_min);
         const double omega_pair = std::sqrt(2.0 * k / mass_min);
         const double zeta_top = dampingRatio(k, contacts.damping, 0.5 * mass_min) * std::sqrt(omega2) / omega_pair;
-        dt_crit = criticalProduct(zeta_top) / std::sqrt(omega2);
+        dt_crit = criticalProduct(zeta_top, extrapolated) / std::sqrt(omega2);
     } else {
         for (const ObstacleSpring& o : obstacles)
-            dt_crit = std::min(dt_crit, criticalProduct(dampingRatio(o.stiffness, o.damping, mass_min)) /
+            dt_crit = std::min(dt_crit, criticalProduct(dampingRatio(o.stiffness, o.damping, mass_min), extrapolated) /
                                             std::sqrt(o.stiffness / mass_min));
     }
     info.contact_time = std::isfinite(t_c) ? t_c : 0.0;

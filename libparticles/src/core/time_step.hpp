@@ -6,7 +6,8 @@
 //   dense pile     ω_max² = 6k/m (triangular lattice: Σ n nᵀ = 3I over 6 neighbours), and with a
 //                  wall beside it max(6k, 3k + k_wall)/m; the dashpots scale with the springs, so
 //                  the top mode has ζ_top = ζ_pair·ω_max/ω_pair; stable while
-//                  ω_max·dt < 2(√(1+ζ_top²) − ζ_top)  (§1.2, Schur–Cohn for this scheme)
+//                  ω_max·dt < 2(√(1+ζ_top²) − ζ_top)  (§1.2, Schur–Cohn for this scheme), and with
+//                  the extrapolated dashpot velocity (the default) the same at 2·ζ_top (Jury)
 //   friction       the tangential mode of a solid disk (I = ½ m r²) has the stiffness
 //                  k_t·(1 + m r²/I) = 3·k_t and the damping 3·c_t (docs/numerics.md §7): the
 //                  rules take whichever of it and the normal mode is stiffer (stiffestMode())
@@ -26,6 +27,8 @@ double contactTime(double stiffness, double damping, double mass_eff);
 double dampingRatio(double stiffness, double damping, double mass_eff);
 /// h_crit = ω·dt_crit of the lagged-dashpot position Verlet for damping ratio ζ.
 double criticalProduct(double zeta);
+/// The same for the dashpot velocity the scene uses: extrapolated, 2(√(1+4ζ²) − 2ζ).
+double criticalProduct(double zeta, bool extrapolated);
 
 /// A spring-dashpot against a fixed obstacle (infinite mass: m_eff = m): the box walls, a segment
 /// wall. The pipeline lists them (core/pipeline.hpp, obstacleSprings()).

@@ -41,6 +41,13 @@ struct VelocitySource {
     /// The arrays are the state's own d = x − x_prev (position Verlet's displacement form): drag
     /// then folds 1/dt into its rate, c/dt·d, as it always has (bit-for-bit defaults).
     bool is_displacement;
+    /// The velocity over the last step, (x_n − x_{n−1})/dt: what a friction slip accumulates, so
+    /// that a tangential spring holds the displacement the contact went through and gives back
+    /// the work it took (energy to the integrator's order). The same arrays and scale as x, y,
+    /// scale, except under the extrapolated dashpot velocity.
+    Real* step_x;
+    Real* step_y;
+    Real step_scale;
 };
 
 /// The deepest overlap one task saw in the last pass (delta 0: none), for the overlap monitor.

@@ -84,6 +84,9 @@ public:
         const Real* vx = ctx.velocity.x;
         const Real* vy = ctx.velocity.y;
         const Real scale = ctx.velocity.scale;
+        const Real* ux = ctx.velocity.step_x;
+        const Real* uy = ctx.velocity.step_y;
+        const Real step_scale = ctx.velocity.step_scale;
         const Real dt = static_cast<Real>(ctx.dt);
         const bool advances = ctx.advances;
         const std::size_t n = p.size();
@@ -100,15 +103,18 @@ public:
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
             Real best_delta = Real(0);
             for (std::size_t i = begin; i < end; ++i) {
-                const Real vxi = vx[i], vyi = vy[i], spin_i = p.radius[i] * omega[i];
+                const Real vxi = vx[i], vyi = vy[i], uxi = ux[i], uyi = uy[i], spin_i = p.radius[i] * omega[i];
                 Walk::forEachOwnedPair(
                     list, i, p,
                     [&](std::uint32_t q, std::uint32_t j, const ContactGeometry<Real>& g) {
                         const Real dvx = (vx[j] - vxi) * scale, dvy = (vy[j] - vyi) * scale;
                         const Real f_n = m_law.force(g.delta, dvx * g.nx + dvy * g.ny);
                         const Real tx = -g.ny, ty = g.nx; // the tangent, n turned by +90°
-                        const Real v_t = dvx * tx + dvy * ty - (spin_i + p.radius[j] * omega[j]);
-                        const Real f_t = m_tangential.force(slip[q], v_t, f_n, dt, advances);
+                        const Real spin = spin_i + p.radius[j] * omega[j];
+                        const Real v_t = dvx * tx + dvy * ty - spin;
+                        const Real dux = (ux[j] - uxi) * step_scale, duy = (uy[j] - uyi) * step_scale;
+                        const Real u_t = dux * tx + duy * ty - spin;
+                        const Real f_t = m_tangential.force(slip[q], u_t, v_t, f_n, dt, advances);
                         pfx[q] = f_n * g.nx + f_t * tx; // the force on the partner j
                         pfy[q] = f_n * g.ny + f_t * ty;
                         pft[q] = f_t;

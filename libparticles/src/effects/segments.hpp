@@ -214,7 +214,9 @@ private:
                 const Real f_n = m_laws[s].force(t.delta, vx * N_x + vy * N_y);
                 Real slip = static_cast<Real>(heldSlip(p, i, s));
                 const Real v_t = -(vx * tx + vy * ty) - r * p.omega[i];
-                const Real f_t = m_tangential[s].force(slip, v_t, f_n, dt, advances);
+                const Real ux = v.step_x[i] * v.step_scale, uy = v.step_y[i] * v.step_scale;
+                const Real u_t = -(ux * tx + uy * ty) - r * p.omega[i];
+                const Real f_t = m_tangential[s].force(slip, u_t, v_t, f_n, dt, advances);
                 p.ax[i] += (f_n * N_x - f_t * tx) * p.inv_mass[i];
                 p.ay[i] += (f_n * N_y - f_t * ty) * p.inv_mass[i];
                 p.torque[i] -= r * f_t;

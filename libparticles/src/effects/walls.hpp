@@ -58,7 +58,9 @@ public:
             // v_n is the disk's velocity along the wall's inward normal.
             const Real vx = source.x[i] * source.scale, vy = source.y[i] * source.scale;
             const auto gaps = wallGaps<Real>(p.x[i], p.y[i], W, H);
-            if (m_friction) return frictionalWall(p, i, r, im, vx, vy, gaps, dt, advances, best);
+            if (m_friction)
+                return frictionalWall(p, i, r, im, vx, vy, source.step_x[i] * source.step_scale,
+                                      source.step_y[i] * source.step_scale, gaps, dt, advances, best);
             if (sides[0] && gaps[0] < r) p.ax[i] += m_law.force(r - gaps[0], vx) * im;
             if (sides[1] && gaps[1] < r) p.ax[i] -= m_law.force(r - gaps[1], -vx) * im;
             if (sides[2] && gaps[2] < r) p.ay[i] += m_law.force(r - gaps[2], vy) * im;
@@ -150,7 +152,8 @@ private:
     /// A disk against the walls with friction: the wall is the pair's second body (infinite
     /// mass, at rest), n = −N from the disk to it and t = (−n_y, n_x), so the slip speed is
     /// −v·t − r·ω and the disk feels f_n·N − f_t·t and the torque −r·f_t (docs/numerics.md §7).
-    void frictionalWall(ParticleStore<Real, Pos>& p, std::size_t i, Real r, Real im, Real vx, Real vy,
+    /// (vx, vy): the velocity the dashpots see; (ux, uy): over the last step, for the slip.
+    void frictionalWall(ParticleStore<Real, Pos>& p, std::size_t i, Real r, Real im, Real vx, Real vy, Real ux, Real uy,
                         const std::array<Real, 4>& gaps, Real dt, bool advances, Real& best) const {
         for (int k = 0; k < 4; ++k) {
             if (!m_settings.sides[k]) continue;
@@ -164,7 +167,8 @@ private:
             const Real tx = Ny, ty = -Nx;
             const Real f_n = m_law.force(r - gaps[k], vx * Nx + vy * Ny);
             const Real v_t = -(vx * tx + vy * ty) - r * p.omega[i];
-            const Real f_t = m_tangential.force(slip, v_t, f_n, dt, advances);
+            const Real u_t = -(ux * tx + uy * ty) - r * p.omega[i];
+            const Real f_t = m_tangential.force(slip, u_t, v_t, f_n, dt, advances);
             p.ax[i] += (f_n * Nx - f_t * tx) * im;
             p.ay[i] += (f_n * Ny - f_t * ty) * im;
             p.torque[i] -= r * f_t;

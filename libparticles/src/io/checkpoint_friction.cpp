@@ -9,6 +9,10 @@ namespace particles::detail {
 
 std::vector<FrictionArray> frictionArrays(const RunParameters& p) {
     std::vector<FrictionArray> out;
+    if (p.dashpot_extrapolated) {
+        out.push_back({"dashpot_dx", 1});
+        out.push_back({"dashpot_dy", 1});
+    }
     if (!p.rotation) return out;
     out.push_back({"omega", 1});
     out.push_back({"torque", 1});
@@ -25,10 +29,12 @@ std::vector<FrictionArray> frictionArrays(const RunParameters& p) {
 }
 
 namespace {
-/// The checkpoint's per-disk array of that name (omega … segment_slip), or null for the contacts.
+/// The checkpoint's per-disk array of that name (dashpot_dx … segment_slip), or null for the contacts.
 template <class C>
 auto* perDiskArray(C& c, std::string_view name) {
-    return name == "omega"          ? &c.omega
+    return name == "dashpot_dx"     ? &c.dashpot_dx
+           : name == "dashpot_dy"   ? &c.dashpot_dy
+           : name == "omega"        ? &c.omega
            : name == "torque"       ? &c.torque
            : name == "wall_slip"    ? &c.wall_slip
            : name == "segment_key"  ? &c.segment_key

@@ -1,8 +1,11 @@
 #pragma once
-// The checkpoint arrays that exist only with friction (docs/design.md, "Trajectory file"): one
-// more dataset per array in each checkpoint slot, created with the file like the others and
-// overwritten in place, so the slots stay crash-consistent.
+// The checkpoint arrays that only some runs have, friction's and the extrapolated dashpot's
+// (docs/design.md, "Trajectory file"): one more dataset per array in each checkpoint slot,
+// created with the file like the others and overwritten in place, so the slots stay
+// crash-consistent.
 //
+//   dashpot_dx,        N values: the displacement the dashpots see next, d + ½·dt²·(a_prev + g)
+//   dashpot_dy         (numerics.dashpot_velocity = "extrapolated", the default)
 //   omega, torque      N values: Checkpoint::omega, torque (slot order)
 //   wall_slip          4 per disk: left, right, bottom, top (walls.friction)
 //   segment_key,       4 per disk: Checkpoint::segment_key and segment_slip (segment walls
@@ -25,7 +28,7 @@ struct FrictionArray {
     std::size_t per_disk;
 };
 
-/// The friction arrays of a run with these parameters (none without friction).
+/// The optional arrays of a run with these parameters (none for a lagged, frictionless run).
 std::vector<FrictionArray> frictionArrays(const RunParameters& parameters);
 
 /// The checkpoint's friction state as the arrays `layout` names, each of count × per_disk values

@@ -513,9 +513,9 @@ inline constexpr const char* kCheckpointGroup = "/checkpoint";
 inline constexpr std::array<const char*, 2> kCheckpointSlots{"/checkpoint/slot0", "/checkpoint/slot1"};
 inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",      "dx",      "dy",
                                                                 "ax", "ay", "radius", "inv_mass"};
-/// The slot arrays that exist only with friction (io/checkpoint_friction.hpp), when the file has them.
-inline constexpr std::array<const char*, 7> kFrictionCheckpointDatasets{
-    "omega", "torque", "wall_slip", "segment_key", "segment_slip", "contact_partner", "contact_slip"};
+/// The slot arrays that only some runs have (the extrapolated dashpot, friction: io/checkpoint_friction.hpp).
+inline constexpr std::array<const char*, 9> kFrictionCheckpointDatasets{
+    "dashpot_dx", "dashpot_dy", "omega", "torque", "wall_slip", "segment_key", "segment_slip", "contact_partner", "contact_slip"};
 /// The overlap monitor's record (Checkpoint::overlap) on each slot, beside @step: float64
 /// @overlap_deepest, @overlap_warned (unit: m), int64 @overlap_deepest_step, @overlap_steps_over.
 /// Slots of earlier files lack them: they read as zero (the monitor starts afresh).

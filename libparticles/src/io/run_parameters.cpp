@@ -29,6 +29,7 @@ RunParameters runParameters(const Scene& scene, const Simulation& sim, const Exe
     const bool contact_friction = scene.contacts.enabled && scene.contacts.tangential.enabled();
     parameters.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
     for (const SegmentWall& w : scene.segments) parameters.segment_friction |= w.tangential.enabled();
+    parameters.dashpot_extrapolated = dashpotExtrapolates(scene.numerics);
     parameters.rotation = contact_friction || parameters.wall_friction || parameters.segment_friction;
     if (contact_friction) {
         const ParticleConstants constants = sim.constants();

@@ -3,9 +3,9 @@
 // (docs/numerics.md §4.2). One policy type per form; the engine holds a std::variant of them and
 // dispatches once per pass (std::visit), so no per-disk branch on the form exists anywhere.
 //
-//   DisplacementForm  d = x − x_prev, position Verlet (the default: physics/position_verlet.hpp)
+//   DisplacementForm  d = x − x_prev, position Verlet (physics/position_verlet.hpp), lagged dashpot
 //   AbsoluteForm      x_prev itself, the seed's form (loses digits far from the origin in float32)
-//   ExtrapolatedForm  d, and the dashpots see d/dt + ½·a_prev·dt (second order in e, §1.2)
+//   ExtrapolatedForm  d, and the dashpots see d/dt + ½·a_prev·dt (the default: second order in e, §1.2)
 //   SymplecticEuler   v: v += a·dt, x += v·dt
 //   VelocityVerlet    v: kick, drift, force, kick
 //
@@ -52,8 +52,8 @@ struct FormBase {
     bool foldsImpulse() const { return false; }
     void foldImpulse(Store&, Executor&) {}
     void save(Checkpoint& c) const {
-        c.prev_ax.clear();
-        c.prev_ay.clear();
+        c.dashpot_dx.clear();
+        c.dashpot_dy.clear();
     }
     bool canRestore(const Checkpoint&, std::size_t) const { return true; }
     void load(const Checkpoint&, std::size_t) {}
@@ -97,7 +97,8 @@ struct DisplacementForm : FormBase<Real, Pos> {
     static constexpr const char* kDescription = "position Verlet, displacement form";
 
     VelocitySource<Real> velocitySource(Store& p, double dt) {
-        return {p.dx.data(), p.dy.data(), static_cast<Real>(1.0 / dt), true};
+        const Real scale = static_cast<Real>(1.0 / dt);
+        return {p.dx.data(), p.dy.data(), scale, true, p.dx.data(), p.dy.data(), scale};
     }
     double velocity(Pos, Real s, double a, double dt) const { return double(s) * (1.0 / dt) + a * (0.5 * dt); }
     void setVelocity(Store& p, std::size_t i, double vx, double vy, double dt) {
@@ -149,7 +150,8 @@ struct AbsoluteForm : FormBase<Real, Pos> {
         f(vy);
     }
     VelocitySource<Real> velocitySource(Store&, double dt) {
-        return {vx.data(), vy.data(), static_cast<Real>(1.0 / dt), false};
+        const Real scale = static_cast<Real>(1.0 / dt);
+        return {vx.data(), vy.data(), scale, false, vx.data(), vy.data(), scale};
     }
     double velocity(Pos x, Real s, double a, double dt) const {
         return (double(x) - double(s)) * (1.0 / dt) + a * (0.5 * dt); // s = x_prev
@@ -204,39 +206,38 @@ struct AbsoluteForm : FormBase<Real, Pos> {
     }
 };
 
-/// d, and the dashpots see d/dt + ½·a_prev·dt (in displacement units: d + ½·dt²·a_prev).
+/// d, and the dashpots see d/dt + ½·a_prev·dt: in displacement units e = d + ½·dt²·(a_prev + g),
+/// kept in arrays of its own (e is all the dashpots need of a_prev, so a_prev is not kept).
 template <class Real, class Pos>
 struct ExtrapolatedForm : DisplacementForm<Real, Pos> {
     using Store = ParticleStore<Real, Pos>;
     static constexpr const char* kDescription = "position Verlet, displacement form, extrapolated dashpot velocity";
-    std::vector<Real> vx, vy, pax, pay; // pax, pay: a_prev + g
+    std::vector<Real> ex, ey;
 
     void resize(std::size_t n) {
-        for (auto* v : {&vx, &vy, &pax, &pay}) v->assign(n, Real(0));
+        ex.assign(n, Real(0));
+        ey.assign(n, Real(0));
     }
     template <class F>
     void forEachArray(F&& f) {
-        f(vx);
-        f(vy);
-        f(pax);
-        f(pay);
+        f(ex);
+        f(ey);
     }
-    VelocitySource<Real> velocitySource(Store&, double dt) {
-        return {vx.data(), vy.data(), static_cast<Real>(1.0 / dt), false};
+    VelocitySource<Real> velocitySource(Store& p, double dt) {
+        const Real scale = static_cast<Real>(1.0 / dt);
+        return {ex.data(), ey.data(), scale, false, p.dx.data(), p.dy.data(), scale};
     }
+    /// The first force evaluation sees v0 itself (H12): no a_prev yet.
     void setVelocity(Store& p, std::size_t i, double v_x, double v_y, double dt) {
         DisplacementForm<Real, Pos>::setVelocity(p, i, v_x, v_y, dt);
-        pax[i] = pay[i] = Real(0);
-        refresh(p, i, dt);
-    }
-    void refresh(Store& p, std::size_t i, double dt) {
-        const Real half_dt2 = static_cast<Real>(0.5 * dt * dt);
-        vx[i] = p.dx[i] + half_dt2 * pax[i];
-        vy[i] = p.dy[i] + half_dt2 * pay[i];
+        ex[i] = p.dx[i];
+        ey[i] = p.dy[i];
     }
     void rescale(Store& p, std::size_t i, double v_x, double v_y, double ax, double ay, double dt) {
         DisplacementForm<Real, Pos>::rescale(p, i, v_x, v_y, ax, ay, dt);
-        refresh(p, i, dt);
+        const Real half_dt2 = static_cast<Real>(0.5 * dt * dt);
+        ex[i] = p.dx[i] + half_dt2 * static_cast<Real>(ax);
+        ey[i] = p.dy[i] + half_dt2 * static_cast<Real>(ay);
     }
     void update(Store& p, std::size_t i, Real ax, Real ay, const IntegrateParams<Real>& k, Real min_step2) {
         p.dx[i] += ax * k.dt2;
@@ -248,22 +249,27 @@ struct ExtrapolatedForm : DisplacementForm<Real, Pos> {
             p.x[i] += sx;
             p.y[i] += sy;
         }
-        pax[i] = ax;
-        pay[i] = ay;
-        vx[i] = p.dx[i] + k.half_dt2 * ax;
-        vy[i] = p.dy[i] + k.half_dt2 * ay;
+        ex[i] = p.dx[i] + k.half_dt2 * ax;
+        ey[i] = p.dy[i] + k.half_dt2 * ay;
     }
     bool integrate(Store& p, std::size_t begin, std::size_t end, const IntegrateParams<Real>& k) {
-        return integrateScalar(*this, p, begin, end, k);
+        // The threshold's per-disk branch stays scalar; the default path is the vector one.
+        if (k.threshold) return integrateScalar(*this, p, begin, end, k);
+        return k.has_accel ? integrateExtrapolatedRange<Real, Pos, true>(p.x.data(), p.y.data(), p.dx.data(), p.dy.data(),
+                                                                         p.ax.data(), p.ay.data(), ex.data(), ey.data(),
+                                                                         begin, end, k.dt2, k.half_dt2, k.gx, k.gy, k.bounds)
+                           : integrateExtrapolatedRange<Real, Pos, false>(p.x.data(), p.y.data(), p.dx.data(), p.dy.data(),
+                                                                          p.ax.data(), p.ay.data(), ex.data(), ey.data(),
+                                                                          begin, end, k.dt2, k.half_dt2, k.gx, k.gy, k.bounds);
     }
     void save(Checkpoint& c) const {
-        c.prev_ax.assign(pax.begin(), pax.end());
-        c.prev_ay.assign(pay.begin(), pay.end());
+        c.dashpot_dx.assign(ex.begin(), ex.end());
+        c.dashpot_dy.assign(ey.begin(), ey.end());
     }
-    bool canRestore(const Checkpoint& c, std::size_t n) const { return c.prev_ax.size() == n && c.prev_ay.size() == n; }
+    bool canRestore(const Checkpoint& c, std::size_t n) const { return c.dashpot_dx.size() == n && c.dashpot_dy.size() == n; }
     void load(const Checkpoint& c, std::size_t i) {
-        pax[i] = static_cast<Real>(c.prev_ax[i]);
-        pay[i] = static_cast<Real>(c.prev_ay[i]);
+        ex[i] = static_cast<Real>(c.dashpot_dx[i]);
+        ey[i] = static_cast<Real>(c.dashpot_dy[i]);
     }
 };
 
@@ -281,7 +287,9 @@ struct VelocityStateForm : FormBase<Real, Pos> {
             p.y[i] += sy;
         }
     }
-    VelocitySource<Real> velocitySource(Store& p, double) { return {p.dx.data(), p.dy.data(), Real(1), false}; }
+    VelocitySource<Real> velocitySource(Store& p, double) {
+        return {p.dx.data(), p.dy.data(), Real(1), false, p.dx.data(), p.dy.data(), Real(1)};
+    }
     /// The drift x += v·dt (driftWithVelocity), v as it is after the update.
     Real maxStep2(const Store& p, std::size_t begin, std::size_t end, const IntegrateParams<Real>& k) const {
         return largestStep2(p.dx.data(), p.dy.data(), begin, end, k.dt);
@@ -358,7 +366,7 @@ FormVariant<Real, Pos> makeStateForm(const NumericsSettings& m) {
     if (m.state == StateForm::Absolute) {
         if constexpr (std::is_same_v<Real, Pos>) return AbsoluteForm<Real, Pos>{};
     }
-    if (m.dashpot_velocity == DashpotVelocity::Extrapolated) return ExtrapolatedForm<Real, Pos>{};
+    if (dashpotExtrapolates(m)) return ExtrapolatedForm<Real, Pos>{};
     return DisplacementForm<Real, Pos>{};
 }
 

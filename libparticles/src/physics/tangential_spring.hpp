@@ -2,8 +2,10 @@
 // The tangential contact law with history, written once for disk pairs and walls
 // (docs/numerics.md §7; LAMMPS pair gran/hooke/history, Cundall & Strack 1979):
 //
-//   s   = ξ + v_t·dt                 the slip, accumulated while the contact lasts (unit: m)
-//   F_t = −k_t·s − c_t·v_t           along the tangent t, on the second body (j, or the wall)
+//   s   = ξ + u_t·dt                 the slip, accumulated while the contact lasts (unit: m), from
+//                                    the slip speed over the last step u_t (the lagged velocities)
+//   F_t = −k_t·s − c_t·v_t           along the tangent t, on the second body (j, or the wall), with
+//                                    v_t the slip speed the dashpots see (extrapolated by default)
 //   |F_t| ≤ μ·|F_n|                  Coulomb: when it slides, F_t is cut to ±μ·|F_n| and the slip
 //                                    rescaled to what the cut force implies (LAMMPS's rule),
 //                                    s = −(F_t + c_t·v_t)/k_t, so it does not keep winding up.
@@ -33,8 +35,12 @@ struct TangentialSpring {
     /// F_t on the second body for the slip ξ of the steps before, the slip speed v_t and the
     /// normal force f_n. With `advance`, ξ becomes this step's slip (a step of the run); without
     /// (a force evaluation that is not a step: the start, relaxation, a state edit) ξ is kept.
-    Real force(Real& xi, Real v_t, Real f_n, Real dt, bool advance) const {
-        Real s = advance ? xi + v_t * dt : xi;
+    Real force(Real& xi, Real v_t, Real f_n, Real dt, bool advance) const { return force(xi, v_t, v_t, f_n, dt, advance); }
+    /// The same with the slip speed over the last step u_t for the slip and v_t for the dashpot:
+    /// ξ is then the tangential displacement itself, and an undamped spring stores and returns
+    /// its work to the integrator's order whatever velocity the dashpots see.
+    Real force(Real& xi, Real u_t, Real v_t, Real f_n, Real dt, bool advance) const {
+        Real s = advance ? xi + u_t * dt : xi;
         Real f = -stiffness * s - damping * v_t;
         const Real cap = friction * std::abs(f_n);
         if (std::abs(f) > cap) {

@@ -37,6 +37,12 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
     pick("sqrt", kSqrtNames, m.sqrt);
     pick("response", kResponseNames, m.response);
     pick("integrator", kIntegratorNames, m.integrator);
+    // The extrapolated default needs position Verlet's displacement form and the force
+    // response; a scene that names another keeps the lagged velocity unless it asks otherwise.
+    if (t.get("dashpot_velocity") == nullptr && (m.integrator != Integrator::PositionVerlet ||
+                                                 m.state == StateForm::Absolute ||
+                                                 m.response == CollisionResponse::Impulse))
+        m.dashpot_velocity = DashpotVelocity::Lagged;
     // The other integrators keep a velocity, not x_prev: neither the seed's absolute form nor
     // an extrapolation from a_prev (which velocity Verlet's second kick already is) applies.
     if (m.integrator != Integrator::PositionVerlet) {
@@ -48,6 +54,9 @@ void read(const TableReader& in, const toml::node* node, Scene& scene) {
             in.fail(t.get("dashpot_velocity"), t.path("dashpot_velocity"),
                     "\"extrapolated\" needs integrator = \"position_verlet\"");
     }
+    if (m.state == StateForm::Absolute && m.dashpot_velocity == DashpotVelocity::Extrapolated)
+        in.fail(t.get("dashpot_velocity"), t.path("dashpot_velocity"),
+                "\"extrapolated\" needs state = \"displacement\" (the absolute form keeps x_prev, not a_prev)");
     if (const std::string why = stateConflict(scene.time.precision, m.state); !why.empty())
         in.fail(t.get("state"), t.path("state"), why);
     // An impulse changes the velocity the dashpots see; the extrapolated one is derived from

@@ -182,6 +182,10 @@ void expectSameCheckpoint(const Checkpoint& a, const Checkpoint& b) {
     EXPECT_TRUE(a.wall_slip == b.wall_slip) << "checkpoint wall_slip differs";
     EXPECT_TRUE(a.contact_a == b.contact_a && a.contact_b == b.contact_b) << "checkpoint contacts differ";
     EXPECT_TRUE(a.contact_slip == b.contact_slip) << "checkpoint contact_slip differs";
+    EXPECT_TRUE(a.contact_roll == b.contact_roll) << "checkpoint contact_roll differs";
+    EXPECT_TRUE(a.wall_roll == b.wall_roll) << "checkpoint wall_roll differs";
+    EXPECT_TRUE(a.segment_roll == b.segment_roll) << "checkpoint segment_roll differs";
+    EXPECT_TRUE(a.segment_key == b.segment_key && a.segment_slip == b.segment_slip) << "checkpoint segment slips differ";
 }
 
 void expectSameLastFrame(const std::string& a_path, const std::string& b_path) {
@@ -576,11 +580,9 @@ TEST_F(Cli, ResumeWithFrictionContinuesBitForBit) {
     EXPECT_GT(c.contact_a.size(), 100u);
 }
 
-TEST_F(Cli, ResumeOfTheFrictionalInclineContinuesBitForBit) {
-    // A packed block dropped onto a tilted segment floor, with friction on the disks, the box
-    // walls and the segment: the segment slips (segment_key, segment_slip) go through the file's
-    // checkpoint too.
-    const std::string file = scene("incline.toml", R"([world]
+/// A packed block dropped onto a tilted segment floor (frictionless: the tests set the keys).
+std::string inclineScene() {
+    return R"([world]
 size = [30.0, 20.0]
 
 [[particles]]
@@ -608,12 +610,35 @@ from = [0.0, 1.0]
 to = [30.0, 1.5]
 stiffness = 1e4
 damping = 2.0
-)");
+)";
+}
+
+TEST_F(Cli, ResumeOfTheFrictionalInclineContinuesBitForBit) {
+    // A packed block dropped onto a tilted segment floor, with friction on the disks, the box
+    // walls and the segment: the segment slips (segment_key, segment_slip) go through the file's
+    // checkpoint too.
+    const std::string file = scene("incline.toml", inclineScene());
     checkResumeContinuesBitForBit(*this, file,
                                   " --set contacts.friction=0.5 --set walls.friction=0.5 --set segments[0].friction=0.5");
     const Checkpoint c = readResumeData(path("B.h5")).checkpoint;
     EXPECT_EQ(c.segment_key.size(), 4 * c.id.size());
     EXPECT_NE(std::count_if(c.segment_key.begin(), c.segment_key.end(), [](double k) { return k == 1.0; }), 0);
+    EXPECT_TRUE(c.contact_roll.empty() && c.wall_roll.empty() && c.segment_roll.empty()); // no rolling resistance
+}
+
+TEST_F(Cli, ResumeWithRollingResistanceContinuesBitForBit) {
+    // The same with rolling_friction everywhere: the rolling displacements (contact_roll,
+    // wall_roll, segment_roll) go through the file's checkpoint beside the slips.
+    const std::string file = scene("incline.toml", inclineScene());
+    checkResumeContinuesBitForBit(*this, file,
+                                  " --set contacts.friction=0.5 --set walls.friction=0.5 --set segments[0].friction=0.5"
+                                  " --set contacts.rolling_friction=0.1 --set walls.rolling_friction=0.1"
+                                  " --set segments[0].rolling_friction=0.1");
+    const Checkpoint c = readResumeData(path("B.h5")).checkpoint;
+    EXPECT_EQ(c.contact_roll.size(), c.contact_a.size());
+    EXPECT_NE(std::count_if(c.contact_roll.begin(), c.contact_roll.end(), [](double x) { return x != 0.0; }), 0);
+    EXPECT_EQ(c.wall_roll.size(), 4 * c.id.size());
+    EXPECT_NE(std::count_if(c.segment_roll.begin(), c.segment_roll.end(), [](double x) { return x != 0.0; }), 0);
 }
 
 // `run SCENE --resume FILE` is accepted when SCENE is the scene stored in FILE: run_command.cpp

@@ -81,6 +81,11 @@ struct RunParameters {
     /// most disks of the scene's smallest radius that fit around one of its largest, plus one
     /// (frictionContactSlots()); 0 without contacts.friction.
     int contact_slots = 0;
+    /// Rolling resistance (rolling_friction > 0) of the contacts, the walls, a segment wall: the
+    /// slots also hold `contact_roll` (contact_slots per disk), `wall_roll`, `segment_roll` (4 per disk).
+    bool contact_rolling = false;
+    bool wall_rolling = false;
+    bool segment_rolling = false;
     /// Written as string attributes of /h5md/creator beside name and version (the program's
     /// build info: `particles --version`'s fields); not read back.
     std::vector<BuildField> build_info;

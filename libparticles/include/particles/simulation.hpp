@@ -112,6 +112,13 @@ struct Checkpoint {
     std::vector<std::int64_t> contact_a;
     std::vector<std::int64_t> contact_b; ///< the partner of contact_a[k], of the higher id
     std::vector<double> contact_slip; ///< the slip of pair (contact_a[k], contact_b[k]) (unit: m)
+    /// contacts.rolling_friction only (empty otherwise): the rolling displacement ξ_r of pair
+    /// (contact_a[k], contact_b[k]) (unit: m); the pairs are then those of a non-zero slip or ξ_r.
+    std::vector<double> contact_roll;
+    /// walls.rolling_friction only: ξ_r against each wall, four per slot as wall_slip (unit: m).
+    std::vector<double> wall_roll;
+    /// A segment wall with rolling_friction only: ξ_r against segment_key's segment, four per slot (unit: m).
+    std::vector<double> segment_roll;
 };
 
 /// What the relaxation phase ([relax], docs/numerics.md H2) did before step 0.

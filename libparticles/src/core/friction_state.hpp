@@ -61,6 +61,8 @@ void saveFrictionState(const ParticleStore<Real, Pos>& p, Checkpoint& out) {
     friction_state::interleave(p.wall_friction, p.wall_slip, n, out.wall_slip);
     friction_state::interleave(p.segment_friction, p.segment_key, n, out.segment_key);
     friction_state::interleave(p.segment_friction, p.segment_slip, n, out.segment_slip);
+    friction_state::interleave(p.wall_rolling, p.wall_roll, n, out.wall_roll);
+    friction_state::interleave(p.segment_rolling, p.segment_roll, n, out.segment_roll);
 }
 
 /// A checkpoint's friction arrays into the store, sized for it (checkFrictionState() passed).
@@ -74,13 +76,16 @@ void loadFrictionState(const Checkpoint& c, ParticleStore<Real, Pos>& p) {
     friction_state::deinterleave(p.wall_friction, c.wall_slip, n, p.wall_slip);
     friction_state::deinterleave(p.segment_friction, c.segment_key, n, p.segment_key);
     friction_state::deinterleave(p.segment_friction, c.segment_slip, n, p.segment_slip);
+    friction_state::deinterleave(p.wall_rolling, c.wall_roll, n, p.wall_roll);
+    friction_state::deinterleave(p.segment_rolling, c.segment_roll, n, p.segment_roll);
 }
 
 /// A checkpoint's rotation and slip arrays fit a store like `p` of n disks (of total ids, with
-/// `segments` segment walls); throws ConfigError before anything changes otherwise.
+/// `segments` segment walls, contact rolling resistance or not); throws ConfigError before
+/// anything changes otherwise.
 template <class Real, class Pos>
 void checkFrictionState(const Checkpoint& c, const ParticleStore<Real, Pos>& p, std::size_t n, std::size_t total,
-                        std::size_t segments) {
+                        std::size_t segments, bool contact_rolling) {
     const auto expect = [&](const char* what, std::size_t size, std::size_t want) {
         if (size != want)
             throw ConfigError(std::string("checkpoint ") + what + " has " + std::to_string(size) + " values, " +
@@ -92,12 +97,15 @@ void checkFrictionState(const Checkpoint& c, const ParticleStore<Real, Pos>& p, 
     expect("wall_slip", c.wall_slip.size(), p.wall_friction ? 4 * n : 0);
     expect("segment_key", c.segment_key.size(), p.segment_friction ? kSegmentSlots * n : 0);
     expect("segment_slip", c.segment_slip.size(), p.segment_friction ? kSegmentSlots * n : 0);
+    expect("wall_roll", c.wall_roll.size(), p.wall_rolling ? 4 * n : 0);
+    expect("segment_roll", c.segment_roll.size(), p.segment_rolling ? kSegmentSlots * n : 0);
     for (const double key : c.segment_key)
         if (!(key >= 0.0 && key <= static_cast<double>(segments) && key == std::floor(key)))
             throw ConfigError("checkpoint segment_key " + num(key) + " is not a segment of the scene (1.." +
                               std::to_string(segments) + ") or 0");
     expect("contact_b", c.contact_b.size(), c.contact_a.size());
     expect("contact_slip", c.contact_slip.size(), c.contact_a.size());
+    expect("contact_roll", c.contact_roll.size(), contact_rolling ? c.contact_a.size() : 0);
     for (std::size_t k = 0; k < c.contact_a.size(); ++k) {
         const std::int64_t a = c.contact_a[k], b = c.contact_b[k];
         if (!(a >= 0 && a < b && static_cast<std::size_t>(b) < total && std::isfinite(c.contact_slip[k])) ||
@@ -106,7 +114,7 @@ void checkFrictionState(const Checkpoint& c, const ParticleStore<Real, Pos>& p, 
                               std::to_string(b) + ", slip " + num(c.contact_slip[k]) + ") is not a pair of ids a < b of 0.." +
                               std::to_string(total - 1) + " in increasing order with a finite slip");
     }
-    for (const auto* v : {&c.omega, &c.torque, &c.wall_slip, &c.segment_slip})
+    for (const auto* v : {&c.omega, &c.torque, &c.wall_slip, &c.segment_slip, &c.wall_roll, &c.segment_roll, &c.contact_roll})
         for (const double x : *v)
             if (!std::isfinite(x)) throw ConfigError("checkpoint rotation or wall slip holds a value that is not finite");
 }

@@ -16,6 +16,8 @@
 //   wall_slip the tangential slip ξ against each of the four walls (unit: m), walls.friction only
 //   segment_key, segment_slip  up to kSegmentSlots segments a disk holds a slip against: the
 //            segment's index + 1 (0: free; exact in float below 2^24 segments) and ξ (unit: m)
+//   wall_roll, segment_roll  the rolling displacement ξ_r beside wall_slip and segment_slip
+//            (unit: m), only where that table has rolling_friction > 0
 // The slots are reordered by grid cell now and then for locality; ids never change.
 // The kernel data (x…inv_mass) is kept apart from the bookkeeping (id maps), as Box2D keeps its
 // b2BodyState apart from b2Body.
@@ -38,9 +40,13 @@ struct ParticleStore {
     std::vector<Real> omega, torque;
     std::array<std::vector<Real>, 4> wall_slip; // left, right, bottom, top
     std::array<std::vector<Real>, kSegmentSlots> segment_key, segment_slip;
+    std::array<std::vector<Real>, 4> wall_roll;
+    std::array<std::vector<Real>, kSegmentSlots> segment_roll;
     bool rotating = false;         ///< omega and torque exist (friction somewhere)
     bool wall_friction = false;    ///< wall_slip exists
     bool segment_friction = false; ///< segment_key and segment_slip exist
+    bool wall_rolling = false;     ///< wall_roll exists
+    bool segment_rolling = false;  ///< segment_roll exists
 
     std::size_t size() const { return x.size(); }
 
@@ -55,7 +61,9 @@ struct ParticleStore {
         for (std::size_t k = 0; k < kSegmentSlots; ++k) {
             segment_key[k].assign(segment_friction ? n : 0, Real(0));
             segment_slip[k].assign(segment_friction ? n : 0, Real(0));
+            segment_roll[k].assign(segment_rolling ? n : 0, Real(0));
         }
+        for (auto& v : wall_roll) v.assign(wall_rolling ? n : 0, Real(0));
     }
 
     /// f(array) for each per-slot array that exists only with friction (reorder, compaction).
@@ -72,10 +80,15 @@ struct ParticleStore {
                 f(segment_key[k]);
                 f(segment_slip[k]);
             }
+        if (wall_rolling)
+            for (auto& v : wall_roll) f(v);
+        if (segment_rolling)
+            for (auto& v : segment_roll) f(v);
     }
 
     std::size_t bytes() const {
-        const std::size_t optional = (rotating ? 2 : 0) + (wall_friction ? 4 : 0) + (segment_friction ? 2 * kSegmentSlots : 0);
+        const std::size_t optional = (rotating ? 2 : 0) + (wall_friction ? 4 : 0) + (segment_friction ? 2 * kSegmentSlots : 0) +
+                                     (wall_rolling ? 4 : 0) + (segment_rolling ? kSegmentSlots : 0);
         return size() * (2 * sizeof(Pos) + (6 + optional) * sizeof(Real) + 2 * sizeof(std::uint32_t));
     }
 };

@@ -18,8 +18,13 @@ std::size_t bytesPerParticle(const Scene& scene) {
     if (rotates(scene)) b += 2 * real; // omega, torque
     if (scene.walls.enabled && scene.walls.tangential.enabled()) b += 4 * real; // a slip per wall
     if (hasSegmentFriction(scene)) b += 2 * kSegmentSlots * real;               // segment keys and slips
+    if (scene.walls.enabled && scene.walls.tangential.rolling()) b += 4 * real; // a rolling ξ_r per wall
+    if (hasSegmentRolling(scene)) b += kSegmentSlots * real;                       // and per segment slot
     // The slip and the tangential force per pair (about half kPlannedEntries pairs per disk).
     if (scene.contacts.enabled && scene.contacts.tangential.enabled())
+        b += (ContactsEffect<float, float, SqrtMode::Exact, false>::kPlannedEntries * 2 * real + 1) / 2;
+    // ... and the rolling ξ_r and torque per pair.
+    if (scene.contacts.enabled && scene.contacts.tangential.rolling())
         b += (ContactsEffect<float, float, SqrtMode::Exact, false>::kPlannedEntries * 2 * real + 1) / 2;
     return b;
 }

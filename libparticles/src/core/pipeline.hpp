@@ -59,6 +59,13 @@ inline bool hasSegmentFriction(const Scene& scene) {
     return false;
 }
 
+/// Whether some segment wall has rolling resistance (the disks then keep a ξ_r per segment slot).
+inline bool hasSegmentRolling(const Scene& scene) {
+    for (const SegmentWall& w : scene.segments)
+        if (w.tangential.rolling()) return true;
+    return false;
+}
+
 /// Whether the disks rotate: friction on contacts or walls gives them torques (docs/numerics.md
 /// §7). Without it no disk carries ω, torque or slip.
 inline bool rotates(const Scene& scene) {

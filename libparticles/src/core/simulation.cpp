@@ -101,6 +101,8 @@ public:
         m_store.rotating = rotates(scene);
         m_store.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
         m_store.segment_friction = hasSegmentFriction(scene);
+        m_store.wall_rolling = scene.walls.enabled && scene.walls.tangential.rolling();
+        m_store.segment_rolling = hasSegmentRolling(scene);
         m_form = makeStateForm<Real, Pos>(scene.numerics);
         m_effects = buildEffects<Real, Pos>(scene);
         m_has_grid = needsGrid(scene);
@@ -366,6 +368,7 @@ public:
         out.contact_a.clear();
         out.contact_b.clear();
         out.contact_slip.clear();
+        out.contact_roll.clear();
         const ObserveContext<Real, Pos> observe{m_store, m_has_grid ? &m_grid : nullptr, *m_executor, listOrNull()};
         if (m_use_list)
             for (const auto& e : m_effects) e->savePairState(observe, out);
@@ -391,7 +394,8 @@ public:
                               "trajectory files do not store: this run cannot resume from a file");
         if (c.list_last_reorder >= 0 && !(std::isfinite(c.list_drift) && c.list_drift >= 0.0))
             throw ConfigError("checkpoint list_drift " + num(c.list_drift) + " is not a length >= 0");
-        checkFrictionState(c, m_store, n, m_total, m_scene.segments.size());
+        checkFrictionState(c, m_store, n, m_total, m_scene.segments.size(),
+                           m_scene.contacts.enabled && m_scene.contacts.tangential.rolling());
         // Checked before anything changes: a refused checkpoint leaves the state as it was.
         std::vector<bool> seen(m_total, false);
         for (const std::int64_t id : c.id) {

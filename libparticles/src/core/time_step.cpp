@@ -33,7 +33,11 @@ double contactTime(double stiffness, double damping, double mass_eff) {
 
 std::pair<double, double> stiffestMode(double stiffness, double damping, const FrictionSettings& friction) {
     if (!friction.enabled()) return {stiffness, damping};
-    const double k_t = 3.0 * friction.stiffnessFor(stiffness), c_t = 3.0 * friction.dampingFor(damping);
+    double k_t = 3.0 * friction.stiffnessFor(stiffness), c_t = 3.0 * friction.dampingFor(damping);
+    if (friction.rolling()) {
+        k_t += 2.0 * friction.rollingStiffnessFor(stiffness);
+        c_t += 2.0 * friction.rollingDampingFor(stiffness, damping);
+    }
     return k_t > stiffness ? std::pair{k_t, c_t} : std::pair{stiffness, damping};
 }
 

@@ -21,7 +21,12 @@ namespace particles::detail {
 std::string describeFriction(const FrictionSettings& f, double stiffness, double damping) {
     return "friction mu = " + num(f.friction) + ", tangential k_t = " + num(f.stiffnessFor(stiffness)) +
            (f.tangential_stiffness_auto ? " (k/3)" : "") + ", c_t = " + num(f.dampingFor(damping)) +
-           (f.tangential_damping_auto ? " (c/3)" : "");
+           (f.tangential_damping_auto ? " (c/3)" : "") +
+           (f.rolling() ? ", rolling mu_r = " + num(f.rolling_friction) + ", k_r = " + num(f.rollingStiffnessFor(stiffness)) +
+                              (f.rolling_stiffness_auto ? " (2.25 mu_r^2 k)" : "") +
+                              ", c_r = " + num(f.rollingDampingFor(stiffness, damping)) +
+                              (f.rolling_damping_auto ? " (c sqrt(k_r/2k))" : "")
+                        : "");
 }
 
 } // namespace particles::detail

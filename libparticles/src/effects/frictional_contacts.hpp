@@ -10,6 +10,10 @@
 // The two passes are those of the frictionless listed walk: (1) every pair once, by its owner,
 // into the pair buffers; (2) each disk sums its row in partner-id order, skipping pairs that do
 // not touch. Results depend on the physics only, not on the skin, cadences or threads.
+//
+// With contacts.rolling_friction > 0 each pair slot keeps the rolling displacement ξ_r beside ξ
+// (held, placed and checkpointed with it), and its torque R_eff·f_r on the owner (−R_eff·f_r on
+// the partner) goes through a third pair buffer. Without, none of that exists or runs.
 
 #include <algorithm>
 #include <cmath>
@@ -25,31 +29,39 @@
 
 namespace particles::detail {
 
-/// The per-pair slip, held by particle ids (owner < partner) while the list is rebuilt.
+/// The per-pair slip and rolling displacement, held by particle ids (owner < partner) while the
+/// list is rebuilt.
 struct HeldSlip {
     std::uint64_t key; ///< owner id << 32 | partner id
     double slip;       ///< (unit: m)
+    double roll;       ///< ξ_r (unit: m); 0 without rolling resistance
     bool operator<(const HeldSlip& o) const { return key < o.key; }
 };
 
-/// Puts the held slips onto the pairs of `list` (zero for the rest): each owner's range of
-/// `held` (sorted by key) is merged with its owned partners, which are in partner-id order.
+/// Puts the held slips (and, with `roll` non-empty, the rolling displacements) onto the pairs of
+/// `list` (zero for the rest): each owner's range of `held` (sorted by key) is merged with its
+/// owned partners, which are in partner-id order.
 template <class Real>
 void placeHeldSlips(const std::vector<HeldSlip>& held, const NeighbourList& list, const std::uint32_t* id,
-                    std::size_t n, Executor& executor, std::vector<Real>& slip) {
+                    std::size_t n, Executor& executor, std::vector<Real>& slip, std::vector<Real>* roll) {
     slip.assign(list.pairs(), Real(0));
+    if (roll) roll->assign(list.pairs(), Real(0));
     if (held.empty()) return;
     Real* out = slip.data();
+    Real* out_roll = roll ? roll->data() : nullptr;
     forEachSlot(executor, n, [&](std::size_t i) {
         const std::uint32_t q0 = list.pairBegin()[i], q1 = list.pairBegin()[i + 1];
         if (q0 == q1) return;
         const std::uint32_t* owned = list.ownedPartners(i);
         const std::uint64_t owner = std::uint64_t(id[i]) << 32;
-        auto h = std::lower_bound(held.begin(), held.end(), HeldSlip{owner, 0.0});
+        auto h = std::lower_bound(held.begin(), held.end(), HeldSlip{owner, 0.0, 0.0});
         for (std::uint32_t q = q0; q < q1 && h != held.end() && (h->key >> 32) == id[i]; ++q) {
             const std::uint64_t key = owner | id[owned[q - q0]];
             while (h != held.end() && h->key < key) ++h;
-            if (h != held.end() && h->key == key) out[q] = static_cast<Real>(h->slip);
+            if (h != held.end() && h->key == key) {
+                out[q] = static_cast<Real>(h->slip);
+                if (out_roll) out_roll[q] = static_cast<Real>(h->roll);
+            }
         }
     });
 }
@@ -64,17 +76,21 @@ public:
           m_law{static_cast<Real>(settings.stiffness), static_cast<Real>(settings.damping), settings.clamp},
           m_tangential{static_cast<Real>(settings.tangential.stiffnessFor(settings.stiffness)),
                        static_cast<Real>(settings.tangential.dampingFor(settings.damping)),
-                       static_cast<Real>(settings.tangential.friction)} {}
+                       static_cast<Real>(settings.tangential.friction)},
+          m_rolling(settings.tangential.rolling()),
+          m_roll_law(rollingSpring<Real>(settings.tangential, settings.stiffness, settings.damping)) {}
 
     const char* name() const override { return "contacts"; }
     std::string describe(const HashGrid* grid) const override {
         return describeContacts(m_settings, m_numerics, *grid, true) + "; " +
                describeFriction(m_settings.tangential, m_settings.stiffness, m_settings.damping) +
-               ", slip kept per listed pair";
+               ", slip kept per listed pair" + (m_rolling ? " (rolling: R_eff = r_i r_j/(r_i + r_j))" : "");
     }
     double relaxStiffness() const override { return 6.0 * m_settings.stiffness; }
     std::size_t bytes() const override {
-        return (m_slip.capacity() + m_pair_fx.capacity() + m_pair_fy.capacity() + m_pair_ft.capacity()) * sizeof(Real) +
+        return (m_slip.capacity() + m_pair_fx.capacity() + m_pair_fy.capacity() + m_pair_ft.capacity() +
+                m_roll.capacity() + m_pair_tr.capacity()) *
+                   sizeof(Real) +
                m_held.capacity() * sizeof(HeldSlip);
     }
 
@@ -89,12 +105,17 @@ public:
         const std::size_t n = p.size();
         const int chunks = std::max(1, chunkCount(n));
         if (m_slip.size() != list.pairs()) m_slip.assign(list.pairs(), Real(0)); // a list no hold preceded
+        if (m_rolling && m_roll.size() != list.pairs()) m_roll.assign(list.pairs(), Real(0));
         m_deepest.resize(static_cast<std::size_t>(chunks));
         for (auto* v : {&m_pair_fx, &m_pair_fy, &m_pair_ft}) v->resize(list.pairs());
+        if (m_rolling) m_pair_tr.resize(list.pairs());
         Real* __restrict pfx = m_pair_fx.data();
         Real* __restrict pfy = m_pair_fy.data();
         Real* __restrict pft = m_pair_ft.data();
+        Real* __restrict ptr = m_pair_tr.data();
         Real* __restrict slip = m_slip.data();
+        Real* __restrict roll = m_roll.data();
+        const bool rolling = m_rolling;
         const Real* omega = p.omega.data();
         ctx.executor.parallelFor(chunks, [&](int chunk) {
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
@@ -112,11 +133,17 @@ public:
                         pfx[q] = f_n * g.nx + f_t * tx; // the force on the partner j
                         pfy[q] = f_n * g.ny + f_t * ty;
                         pft[q] = f_t;
+                        if (rolling) {
+                            const Real r_i = p.radius[i], r_j = p.radius[j], r_eff = r_i * r_j / (r_i + r_j);
+                            const Real v_r = r_eff * (omega[i] - omega[j]);
+                            ptr[q] = r_eff * m_roll_law.force(roll[q], v_r, f_n, dt, advances); // on the owner i
+                        }
                         best_delta = std::max(best_delta, g.delta);
                     },
                     [&](std::uint32_t q) {
                         pfx[q] = std::numeric_limits<Real>::quiet_NaN();
                         slip[q] = Real(0); // a contact that ended forgets its slip
+                        if (rolling) roll[q] = Real(0);
                     });
             }
             m_deepest[static_cast<std::size_t>(chunk)] = {static_cast<double>(best_delta), chunk};
@@ -147,6 +174,14 @@ public:
                 ax[i] -= fx * p.inv_mass[i];
                 ay[i] -= fy * p.inv_mass[i];
                 torque[i] -= ft * p.radius[i];
+                if (!rolling) continue;
+                Real tr = Real(0); // the rolling torques, +R_eff·f_r on the owner, − on the partner
+                for (std::uint32_t k = offset[i]; k < k1; ++k) {
+                    const std::uint32_t q = pair_of[k];
+                    if (std::isnan(pfx[q])) continue;
+                    tr += k >= owned_from ? ptr[q] : -ptr[q];
+                }
+                torque[i] += tr;
             }
         });
     }
@@ -154,8 +189,10 @@ public:
     EnergySums energy(const ObserveContext<Real, Pos>& ctx) const override {
         const SpringDamper<double> law{m_settings.stiffness, m_settings.damping, m_settings.clamp};
         const double k_t = m_settings.tangential.stiffnessFor(m_settings.stiffness);
+        const double k_r = m_settings.tangential.rollingStiffnessFor(m_settings.stiffness);
         const std::size_t n = ctx.store.size();
         const bool slips = m_slip.size() == ctx.neighbours->pairs();
+        const bool rolls = m_rolling && m_roll.size() == ctx.neighbours->pairs();
         return sumOverTasks(ctx.executor, std::max(1, chunkCount(n)), [&](int chunk) {
             EnergySums e;
             const std::size_t begin = chunk * kChunkSize, end = std::min(n, begin + kChunkSize);
@@ -165,6 +202,10 @@ public:
                     [&](std::uint32_t q, std::uint32_t, const ContactGeometry<Real>& g) {
                         const double xi = slips ? static_cast<double>(m_slip[q]) : 0.0;
                         e.potential += law.energy(g.delta) + 0.5 * k_t * xi * xi;
+                        if (rolls) {
+                            const double xi_r = static_cast<double>(m_roll[q]);
+                            e.potential += 0.5 * k_r * xi_r * xi_r;
+                        }
                         e.max_overlap = std::max(e.max_overlap, static_cast<double>(g.delta));
                         ++e.contacts;
                     },
@@ -187,7 +228,8 @@ public:
     }
 
     void takePairState(const ObserveContext<Real, Pos>& ctx) override {
-        placeHeldSlips(m_held, *ctx.neighbours, ctx.store.id.data(), ctx.store.size(), ctx.executor, m_slip);
+        placeHeldSlips(m_held, *ctx.neighbours, ctx.store.id.data(), ctx.store.size(), ctx.executor, m_slip,
+                       m_rolling ? &m_roll : nullptr);
         m_held.clear();
         m_holding = false;
     }
@@ -198,10 +240,12 @@ public:
         c.contact_a.clear();
         c.contact_b.clear();
         c.contact_slip.clear();
+        c.contact_roll.clear();
         for (const HeldSlip& h : pairs) {
             c.contact_a.push_back(static_cast<std::int64_t>(h.key >> 32));
             c.contact_b.push_back(static_cast<std::int64_t>(h.key & 0xffffffffu));
             c.contact_slip.push_back(h.slip);
+            if (m_rolling) c.contact_roll.push_back(h.roll);
         }
     }
 
@@ -209,23 +253,29 @@ public:
     void loadPairState(const Checkpoint& c) override {
         m_held.clear();
         for (std::size_t k = 0; k < c.contact_a.size(); ++k)
-            m_held.push_back({std::uint64_t(c.contact_a[k]) << 32 | std::uint64_t(c.contact_b[k]), c.contact_slip[k]});
+            m_held.push_back({std::uint64_t(c.contact_a[k]) << 32 | std::uint64_t(c.contact_b[k]), c.contact_slip[k],
+                              m_rolling ? c.contact_roll[k] : 0.0});
         std::sort(m_held.begin(), m_held.end());
         m_holding = true;
     }
 
 private:
-    /// The non-zero slips of the current list by ids, sorted (a slip of zero is a fresh contact's).
+    /// The pairs of the current list with a non-zero slip or ξ_r, by ids, sorted (zeros are a fresh
+    /// contact's).
     void collect(const ObserveContext<Real, Pos>& ctx, std::vector<HeldSlip>& out) const {
         const NeighbourList& list = *ctx.neighbours;
         if (m_slip.size() != list.pairs()) return;
+        const bool rolls = m_rolling && m_roll.size() == list.pairs();
         const auto& p = ctx.store;
         for (std::size_t i = 0; i < p.size(); ++i) {
             const std::uint32_t q0 = list.pairBegin()[i], q1 = list.pairBegin()[i + 1];
             const std::uint32_t* owned = list.ownedPartners(i);
-            for (std::uint32_t q = q0; q < q1; ++q)
-                if (m_slip[q] != Real(0))
-                    out.push_back({std::uint64_t(p.id[i]) << 32 | p.id[owned[q - q0]], static_cast<double>(m_slip[q])});
+            for (std::uint32_t q = q0; q < q1; ++q) {
+                const Real xi_r = rolls ? m_roll[q] : Real(0);
+                if (m_slip[q] != Real(0) || xi_r != Real(0))
+                    out.push_back({std::uint64_t(p.id[i]) << 32 | p.id[owned[q - q0]], static_cast<double>(m_slip[q]),
+                                   static_cast<double>(xi_r)});
+            }
         }
         std::sort(out.begin(), out.end());
     }
@@ -239,6 +289,10 @@ private:
     std::vector<Real> m_slip;                         // ξ per listed pair (unit: m)
     std::vector<Real> m_pair_fx, m_pair_fy;           // the force on the partner; NaN: not touching
     std::vector<Real> m_pair_ft;                      // its tangential component along t
+    bool m_rolling;                                   // contacts.rolling_friction > 0
+    TangentialSpring<Real> m_roll_law;                // the rolling law (physics/tangential_spring.hpp)
+    std::vector<Real> m_roll;                         // ξ_r per listed pair (unit: m), with rolling only
+    std::vector<Real> m_pair_tr;                      // the rolling torque on the owner, with rolling only
     std::vector<HeldSlip> m_held;                     // by ids, between hold and take
     bool m_holding = false;
 };

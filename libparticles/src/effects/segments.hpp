@@ -20,6 +20,8 @@
 // (−n_y, n_x), slip speed −v·t − r·ω, the disk feels f_n·N − f_t·t and the torque −r·f_t. Each
 // disk keeps the slip of up to kSegmentSlots segments it touches (by segment index); a contact
 // beyond them starts afresh each step (a disk touching five segments at once: not in any scene here).
+// With rolling resistance (rolling_friction > 0) each slot keeps the rolling displacement too: the
+// disk is the first body, R_eff = r, v_r = r·ω, and it feels the torque +r·f_r (walls.hpp).
 
 #include <algorithm>
 #include <array>
@@ -83,7 +85,9 @@ public:
             m_tangential.push_back({static_cast<Real>(s.tangential.stiffnessFor(s.stiffness)),
                                     static_cast<Real>(s.tangential.dampingFor(s.damping)),
                                     static_cast<Real>(s.tangential.friction)});
+            m_roll.push_back(rollingSpring<Real>(s.tangential, s.stiffness, s.damping));
             m_friction |= s.tangential.enabled();
+            m_rolling |= s.tangential.rolling();
             m_k_max = std::max(m_k_max, s.stiffness);
         }
     }
@@ -141,8 +145,10 @@ public:
                 const SpringDamper<double> law{m_segments[s].stiffness, m_segments[s].damping, m_segments[s].clamp};
                 e.potential += law.energy(static_cast<double>(t.delta));
                 if (m_friction) {
-                    const double xi = heldSlip(ctx.store, i, s);
-                    e.potential += 0.5 * m_segments[s].tangential.stiffnessFor(m_segments[s].stiffness) * xi * xi;
+                    const auto [xi, xi_r] = held(ctx.store, i, s);
+                    const FrictionSettings& f = m_segments[s].tangential;
+                    e.potential += 0.5 * f.stiffnessFor(m_segments[s].stiffness) * xi * xi;
+                    if (f.rolling()) e.potential += 0.5 * f.rollingStiffnessFor(m_segments[s].stiffness) * xi_r * xi_r;
                 }
                 e.max_overlap = std::max(e.max_overlap, static_cast<double>(t.delta));
             });
@@ -169,12 +175,14 @@ public:
 private:
     const SegmentCells& cells() const { return *m_cells; }
 
-    /// The slip disk i holds against segment s (0 when it holds none).
+    /// The slip and the rolling displacement disk i holds against segment s (0 when it holds none;
+    /// ξ_r 0 without segment_roll).
     template <class Store>
-    static double heldSlip(const Store& p, std::size_t i, std::uint32_t s) {
+    static std::array<Real, 2> held(const Store& p, std::size_t i, std::uint32_t s) {
         for (std::size_t k = 0; k < kSegmentSlots; ++k)
-            if (p.segment_key[k][i] == static_cast<Real>(s + 1)) return static_cast<double>(p.segment_slip[k][i]);
-        return 0.0;
+            if (p.segment_key[k][i] == static_cast<Real>(s + 1))
+                return {p.segment_slip[k][i], p.segment_rolling ? p.segment_roll[k][i] : Real(0)};
+        return {Real(0), Real(0)};
     }
 
     /// The force pass with friction: each disk's touching segments in index order, each with the
@@ -187,17 +195,22 @@ private:
         ctx.executor.parallelFor(chunks, [&](int chunk) {
             Real best = Real(0);
             std::size_t current = static_cast<std::size_t>(-1), used = 0;
-            std::array<Real, kSegmentSlots> keys{}, slips{};
+            std::array<Real, kSegmentSlots> keys{}, slips{}, rolls{};
+            const bool rolling = m_rolling;
             const auto finish = [&](std::size_t i) {
                 if (i == static_cast<std::size_t>(-1) || !advances) return;
                 for (std::size_t k = 0; k < kSegmentSlots; ++k) {
                     p.segment_key[k][i] = k < used ? keys[k] : Real(0);
                     p.segment_slip[k][i] = k < used ? slips[k] : Real(0);
+                    if (rolling) p.segment_roll[k][i] = k < used ? rolls[k] : Real(0);
                 }
             };
             const auto clearUntouched = [&](std::size_t from, std::size_t to) {
                 for (std::size_t i = from; i < to && advances; ++i)
-                    for (std::size_t k = 0; k < kSegmentSlots; ++k) p.segment_key[k][i] = p.segment_slip[k][i] = Real(0);
+                    for (std::size_t k = 0; k < kSegmentSlots; ++k) {
+                        p.segment_key[k][i] = p.segment_slip[k][i] = Real(0);
+                        if (rolling) p.segment_roll[k][i] = Real(0);
+                    }
             };
             const std::size_t begin = chunk * kChunkSize, end = std::min(p.size(), begin + kChunkSize);
             std::size_t next = begin; // the first disk not yet visited
@@ -212,14 +225,17 @@ private:
                 const Real N_x = t.nx, N_y = t.ny, tx = N_y, ty = -N_x;
                 const Real vx = v.x[i] * v.scale, vy = v.y[i] * v.scale, r = p.radius[i];
                 const Real f_n = m_laws[s].force(t.delta, vx * N_x + vy * N_y);
-                Real slip = static_cast<Real>(heldSlip(p, i, s));
+                auto [slip, roll] = held(p, i, s);
                 const Real v_t = -(vx * tx + vy * ty) - r * p.omega[i];
                 const Real f_t = m_tangential[s].force(slip, v_t, f_n, dt, advances);
                 p.ax[i] += (f_n * N_x - f_t * tx) * p.inv_mass[i];
                 p.ay[i] += (f_n * N_y - f_t * ty) * p.inv_mass[i];
                 p.torque[i] -= r * f_t;
+                if (rolling && m_segments[s].tangential.rolling())
+                    p.torque[i] += r * m_roll[s].force(roll, r * p.omega[i], f_n, dt, advances);
                 if (used < kSegmentSlots) {
                     keys[used] = static_cast<Real>(s + 1);
+                    rolls[used] = roll;
                     slips[used++] = slip;
                 }
                 best = std::max(best, t.delta);
@@ -250,7 +266,9 @@ private:
     std::vector<Geometry> m_geometry;
     std::vector<SpringDamper<Real>> m_laws;
     std::vector<TangentialSpring<Real>> m_tangential;
+    std::vector<TangentialSpring<Real>> m_roll; // the rolling laws (used where rolling_friction > 0)
     bool m_friction = false; // some segment has friction: applyFrictional()
+    bool m_rolling = false;  // some segment has rolling resistance: the store has segment_roll
     double m_k_max = 0.0;
     std::vector<TaskOverlap> m_deepest; // per chunk
 };

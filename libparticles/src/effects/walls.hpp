@@ -35,13 +35,15 @@ public:
           m_friction(settings.tangential.enabled()),
           m_tangential{static_cast<Real>(settings.tangential.stiffnessFor(settings.stiffness)),
                        static_cast<Real>(settings.tangential.dampingFor(settings.damping)),
-                       static_cast<Real>(settings.tangential.friction)} {}
+                       static_cast<Real>(settings.tangential.friction)},
+          m_rolling(settings.tangential.rolling()),
+          m_roll(rollingSpring<Real>(settings.tangential, settings.stiffness, settings.damping)) {}
 
     const char* name() const override { return "walls"; }
     std::string describe(const HashGrid*) const override {
         return describeWalls(m_settings) +
                (m_friction ? "; " + describeFriction(m_settings.tangential, m_settings.stiffness, m_settings.damping) +
-                                 ", slip kept per disk and wall"
+                                 ", slip kept per disk and wall" + (m_rolling ? " (rolling: R_eff = r)" : "")
                            : "");
     }
     double relaxStiffness() const override { return m_settings.stiffness; }
@@ -103,6 +105,7 @@ public:
     EnergySums energy(const ObserveContext<Real, Pos>& ctx) const override {
         const SpringDamper<double> law{m_settings.stiffness, m_settings.damping, m_settings.clamp};
         const double k_t = m_settings.tangential.stiffnessFor(m_settings.stiffness);
+        const double k_r = m_settings.tangential.rollingStiffnessFor(m_settings.stiffness);
         const std::size_t n = ctx.store.size();
         return sumOverTasks(ctx.executor, std::max(1, chunkCount(n)), [&](int chunk) {
             EnergySums e;
@@ -116,6 +119,10 @@ public:
                     if (delta > 0) {
                         const double xi = m_friction ? static_cast<double>(ctx.store.wall_slip[side][i]) : 0.0;
                         e.potential += law.energy(delta) + (m_friction ? 0.5 * k_t * xi * xi : 0.0);
+                        if (m_rolling) {
+                            const double xi_r = static_cast<double>(ctx.store.wall_roll[side][i]);
+                            e.potential += 0.5 * k_r * xi_r * xi_r;
+                        }
                         e.max_overlap = std::max(e.max_overlap, delta);
                     }
                 }
@@ -150,6 +157,7 @@ private:
     /// A disk against the walls with friction: the wall is the pair's second body (infinite
     /// mass, at rest), n = −N from the disk to it and t = (−n_y, n_x), so the slip speed is
     /// −v·t − r·ω and the disk feels f_n·N − f_t·t and the torque −r·f_t (docs/numerics.md §7).
+    /// With rolling resistance the disk is the first body, R_eff = r: v_r = r·ω, torque +r·f_r.
     void frictionalWall(ParticleStore<Real, Pos>& p, std::size_t i, Real r, Real im, Real vx, Real vy,
                         const std::array<Real, 4>& gaps, Real dt, bool advances, Real& best) const {
         for (int k = 0; k < 4; ++k) {
@@ -158,6 +166,7 @@ private:
             Real& slip = p.wall_slip[k][i];
             if (!(gaps[k] < r)) {
                 slip = Real(0);
+                if (m_rolling) p.wall_roll[k][i] = Real(0);
                 continue;
             }
             const Real Nx = kInward[k][0], Ny = kInward[k][1];
@@ -168,6 +177,7 @@ private:
             p.ax[i] += (f_n * Nx - f_t * tx) * im;
             p.ay[i] += (f_n * Ny - f_t * ty) * im;
             p.torque[i] -= r * f_t;
+            if (m_rolling) p.torque[i] += r * m_roll.force(p.wall_roll[k][i], r * p.omega[i], f_n, dt, advances);
         }
     }
 
@@ -176,6 +186,8 @@ private:
     SpringDamper<Real> m_law;
     bool m_friction;
     TangentialSpring<Real> m_tangential;
+    bool m_rolling;                // walls.rolling_friction > 0: the store has wall_roll
+    TangentialSpring<Real> m_roll; // the rolling law (physics/tangential_spring.hpp)
     std::vector<TaskOverlap> m_deepest; // per stripe (with a grid) or per chunk
 };
 

@@ -20,7 +20,10 @@ std::vector<FrictionArray> frictionArrays(const RunParameters& p) {
     if (p.contact_slots > 0) {
         out.push_back({"contact_partner", static_cast<std::size_t>(p.contact_slots)});
         out.push_back({"contact_slip", static_cast<std::size_t>(p.contact_slots)});
+        if (p.contact_rolling) out.push_back({"contact_roll", static_cast<std::size_t>(p.contact_slots)});
     }
+    if (p.wall_rolling) out.push_back({"wall_roll", 4});
+    if (p.segment_rolling) out.push_back({"segment_roll", 4});
     return out;
 }
 
@@ -33,6 +36,8 @@ auto* perDiskArray(C& c, std::string_view name) {
            : name == "wall_slip"    ? &c.wall_slip
            : name == "segment_key"  ? &c.segment_key
            : name == "segment_slip" ? &c.segment_slip
+           : name == "wall_roll"    ? &c.wall_roll
+           : name == "segment_roll" ? &c.segment_roll
                                     : nullptr;
 }
 } // namespace
@@ -56,6 +61,11 @@ std::vector<std::vector<double>> packFriction(const Checkpoint& c, const std::ve
         } else {
             if (slot_of_id.empty())
                 for (std::size_t i = 0; i < n; ++i) slot_of_id[c.id[i]] = i;
+            if (name == "contact_roll" && c.contact_roll.size() != c.contact_a.size()) {
+                error = "checkpoint contact_roll has " + std::to_string(c.contact_roll.size()) + " values for " +
+                        std::to_string(c.contact_a.size()) + " contacts";
+                return {};
+            }
             std::vector<std::size_t> used(n, 0);
             for (std::size_t k = 0; k < c.contact_a.size(); ++k) {
                 const auto at = slot_of_id.find(c.contact_a[k]);
@@ -71,8 +81,9 @@ std::vector<std::vector<double>> packFriction(const Checkpoint& c, const std::ve
                             " contacts, the most this trajectory's checkpoint was made for (frictionContactSlots())";
                     return {};
                 }
-                values[i * a.per_disk + used[i]++] =
-                    name == "contact_partner" ? static_cast<double>(c.contact_b[k]) : c.contact_slip[k];
+                values[i * a.per_disk + used[i]++] = name == "contact_partner" ? static_cast<double>(c.contact_b[k])
+                                                     : name == "contact_roll"  ? c.contact_roll[k]
+                                                                               : c.contact_slip[k];
             }
         }
         out.push_back(std::move(values));
@@ -85,6 +96,7 @@ std::string unpackFriction(const std::vector<std::pair<FrictionArray, std::vecto
     const std::size_t n = c.id.size();
     const std::vector<double>* partner = nullptr;
     const std::vector<double>* slip = nullptr;
+    const std::vector<double>* roll = nullptr;
     std::size_t slots = 0;
     for (const auto& [a, values] : arrays) {
         if (values.size() != count * a.per_disk)
@@ -96,6 +108,8 @@ std::string unpackFriction(const std::vector<std::pair<FrictionArray, std::vecto
         } else if (name == "contact_partner") {
             partner = &values;
             slots = a.per_disk;
+        } else if (name == "contact_roll") {
+            roll = &values;
         } else {
             slip = &values;
         }
@@ -103,10 +117,11 @@ std::string unpackFriction(const std::vector<std::pair<FrictionArray, std::vecto
     c.contact_a.clear();
     c.contact_b.clear();
     c.contact_slip.clear();
-    if (!partner || !slip) return partner || slip ? "'contact_partner' and 'contact_slip' come together" : "";
+    c.contact_roll.clear();
+    if (!partner || !slip) return partner || slip || roll ? "'contact_partner' and 'contact_slip' come together" : "";
     struct Entry {
         std::int64_t a, b;
-        double slip;
+        double slip, roll;
     };
     std::vector<Entry> entries;
     for (std::size_t i = 0; i < n; ++i)
@@ -115,13 +130,14 @@ std::string unpackFriction(const std::vector<std::pair<FrictionArray, std::vecto
             if (b < 0) continue;
             if (!(b == std::floor(b) && b < 9007199254740992.0))
                 return "'contact_partner' holds " + std::to_string(b) + ", not a particle id";
-            entries.push_back({c.id[i], static_cast<std::int64_t>(b), (*slip)[i * slots + k]});
+            entries.push_back({c.id[i], static_cast<std::int64_t>(b), (*slip)[i * slots + k], roll ? (*roll)[i * slots + k] : 0.0});
         }
     std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
     for (const Entry& e : entries) {
         c.contact_a.push_back(e.a);
         c.contact_b.push_back(e.b);
         c.contact_slip.push_back(e.slip);
+        if (roll) c.contact_roll.push_back(e.roll);
     }
     return "";
 }

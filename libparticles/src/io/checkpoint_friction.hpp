@@ -10,6 +10,9 @@
 //   contact_partner    contact_slots per disk: the ids of the partners (of higher id) whose
 //   contact_slip       contact the disk holds a slip for, and the slips (unit: m); −1 and 0 pad
 //                      (contacts.friction). float64 ids: exact below 2^53.
+//   contact_roll       contact_slots per disk beside contact_slip: ξ_r (contacts.rolling_friction)
+//   wall_roll,         4 per disk beside wall_slip and segment_slip: ξ_r (walls.rolling_friction,
+//   segment_roll       a segment's rolling_friction)
 
 #include <cstddef>
 #include <string>

@@ -514,8 +514,9 @@ inline constexpr std::array<const char*, 2> kCheckpointSlots{"/checkpoint/slot0"
 inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",      "dx",      "dy",
                                                                 "ax", "ay", "radius", "inv_mass"};
 /// The slot arrays that exist only with friction (io/checkpoint_friction.hpp), when the file has them.
-inline constexpr std::array<const char*, 7> kFrictionCheckpointDatasets{
-    "omega", "torque", "wall_slip", "segment_key", "segment_slip", "contact_partner", "contact_slip"};
+inline constexpr std::array<const char*, 10> kFrictionCheckpointDatasets{
+    "omega",           "torque",       "wall_slip",    "segment_key", "segment_slip",
+    "contact_partner", "contact_slip", "contact_roll", "wall_roll",   "segment_roll"};
 /// The overlap monitor's record (Checkpoint::overlap) on each slot, beside @step: float64
 /// @overlap_deepest, @overlap_warned (unit: m), int64 @overlap_deepest_step, @overlap_steps_over.
 /// Slots of earlier files lack them: they read as zero (the monitor starts afresh).

@@ -30,6 +30,9 @@ RunParameters runParameters(const Scene& scene, const Simulation& sim, const Exe
     parameters.wall_friction = scene.walls.enabled && scene.walls.tangential.enabled();
     for (const SegmentWall& w : scene.segments) parameters.segment_friction |= w.tangential.enabled();
     parameters.rotation = contact_friction || parameters.wall_friction || parameters.segment_friction;
+    parameters.contact_rolling = contact_friction && scene.contacts.tangential.rolling();
+    parameters.wall_rolling = scene.walls.enabled && scene.walls.tangential.rolling();
+    for (const SegmentWall& w : scene.segments) parameters.segment_rolling |= w.tangential.rolling();
     if (contact_friction) {
         const ParticleConstants constants = sim.constants();
         double r_min = std::numeric_limits<double>::infinity(), r_max = 0.0;

@@ -13,6 +13,11 @@
 // it too; gran/hooke/history's projection shortens it by cos Δθ, a second-order difference).
 // v_t is the slip speed of the contact point of the second body relative to the first along t:
 // (v_j − v_i)·t − (r_i·ω_i + r_j·ω_j) for a pair with n from i to j.
+//
+// Rolling resistance (rollingSpring()) is the same law on the rolling displacement, LAMMPS's
+// `rolling sds` (Ai et al. 2011, model C): v_r = R_eff·(ω_i − ω_j), R_eff = r_i·r_j/(r_i + r_j)
+// (r for a disk on a wall), F_r = −k_r·ξ_r − c_r·v_r capped at μ_r·|F_n|, and the torques
+// +R_eff·F_r on i, −R_eff·F_r on j (in 2D LAMMPS's R_eff·n × F_r is this scalar along z), no force.
 
 #include <cmath>
 #include <string>
@@ -47,5 +52,13 @@ struct TangentialSpring {
     /// Energy stored in the tangential spring (unit: J).
     Real energy(Real xi) const { return Real(0.5) * stiffness * xi * xi; }
 };
+
+/// The rolling law of f over normal stiffness k_n and damping c_n: TangentialSpring's slider on
+/// ξ_r with k_r, c_r and μ_r.
+template <class Real>
+TangentialSpring<Real> rollingSpring(const FrictionSettings& f, double k_n, double c_n) {
+    return {static_cast<Real>(f.rollingStiffnessFor(k_n)), static_cast<Real>(f.rollingDampingFor(k_n, c_n)),
+            static_cast<Real>(f.rolling_friction)};
+}
 
 } // namespace particles::detail

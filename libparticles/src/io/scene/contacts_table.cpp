@@ -6,7 +6,8 @@ namespace particles::detail::scene_io {
 namespace {
 
 constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "overlap_warning", "neighbour_list", "skin",
-                                      "friction",  "tangential_stiffness", "tangential_damping"};
+                                      "friction",  "tangential_stiffness", "tangential_damping",
+                                      "rolling_friction", "rolling_stiffness", "rolling_damping"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "contacts");

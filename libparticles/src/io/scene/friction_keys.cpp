@@ -10,6 +10,28 @@ bool nonNegativeOrAuto(const TableReader& in, const toml::node& n, const std::st
     value = in.nonNegative(n, key);
     return false;
 }
+
+/// A spring's stiffness key, when present: "auto" or a value > 0 (`what` names the spring).
+void stiffnessOrAuto(const TableReader& in, const TableRef& t, const char* key, const char* what, bool& is_auto,
+                     double& value) {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    is_auto = nonNegativeOrAuto(in, *n, t.path(key), value);
+    if (!is_auto && !(value > 0.0))
+        in.fail(n, t.path(key), std::string("must be > 0 (a ") + what + " spring of zero stiffness holds nothing)");
+}
+
+/// A damping key, when present: "auto" or a value >= 0.
+void dampingOrAuto(const TableReader& in, const TableRef& t, const char* key, bool& is_auto, double& value) {
+    if (const toml::node* n = t.get(key)) is_auto = nonNegativeOrAuto(in, *n, t.path(key), value);
+}
+
+void autoOrReal(TomlWriter& out, const char* key, bool is_auto, double value) {
+    if (is_auto)
+        out.string(key, "auto");
+    else
+        out.real(key, value);
+}
 } // namespace
 
 void readFriction(const TableReader& in, const TableRef& t, FrictionSettings& f) {
@@ -17,26 +39,29 @@ void readFriction(const TableReader& in, const TableRef& t, FrictionSettings& f)
         f.friction = in.nonNegative(*n, t.path("friction"));
         f.where = in.locate(n, t.path("friction"));
     }
-    if (const toml::node* n = t.get("tangential_stiffness")) {
-        f.tangential_stiffness_auto = nonNegativeOrAuto(in, *n, t.path("tangential_stiffness"), f.tangential_stiffness);
-        if (!f.tangential_stiffness_auto && !(f.tangential_stiffness > 0.0))
-            in.fail(n, t.path("tangential_stiffness"), "must be > 0 (a tangential spring of zero stiffness holds nothing)");
+    stiffnessOrAuto(in, t, "tangential_stiffness", "tangential", f.tangential_stiffness_auto, f.tangential_stiffness);
+    dampingOrAuto(in, t, "tangential_damping", f.tangential_damping_auto, f.tangential_damping);
+    if (const toml::node* n = t.get("rolling_friction")) {
+        f.rolling_friction = in.nonNegative(*n, t.path("rolling_friction"));
+        f.rolling_where = in.locate(n, t.path("rolling_friction"));
+        // Rolling resistance acts on the rotation that only friction gives the disks.
+        if (f.rolling_friction > 0.0 && !f.enabled())
+            in.fail(n, t.path("rolling_friction"), "needs friction > 0 in the same table (rolling resists the rotation "
+                                                   "that friction gives the disks)");
     }
-    if (const toml::node* n = t.get("tangential_damping"))
-        f.tangential_damping_auto = nonNegativeOrAuto(in, *n, t.path("tangential_damping"), f.tangential_damping);
+    stiffnessOrAuto(in, t, "rolling_stiffness", "rolling", f.rolling_stiffness_auto, f.rolling_stiffness);
+    dampingOrAuto(in, t, "rolling_damping", f.rolling_damping_auto, f.rolling_damping);
 }
 
 void writeFriction(TomlWriter& out, const FrictionSettings& f) {
     if (!f.enabled()) return;
     out.real("friction", f.friction);
-    if (f.tangential_stiffness_auto)
-        out.string("tangential_stiffness", "auto");
-    else
-        out.real("tangential_stiffness", f.tangential_stiffness);
-    if (f.tangential_damping_auto)
-        out.string("tangential_damping", "auto");
-    else
-        out.real("tangential_damping", f.tangential_damping);
+    autoOrReal(out, "tangential_stiffness", f.tangential_stiffness_auto, f.tangential_stiffness);
+    autoOrReal(out, "tangential_damping", f.tangential_damping_auto, f.tangential_damping);
+    if (!f.rolling()) return;
+    out.real("rolling_friction", f.rolling_friction);
+    autoOrReal(out, "rolling_stiffness", f.rolling_stiffness_auto, f.rolling_stiffness);
+    autoOrReal(out, "rolling_damping", f.rolling_damping_auto, f.rolling_damping);
 }
 
 } // namespace particles::detail::scene_io

@@ -6,7 +6,8 @@ namespace particles::detail::scene_io {
 namespace {
 
 constexpr std::string_view kKeys[] = {"from",     "to",       "stiffness",           "damping",
-                                      "clamp",    "friction", "tangential_stiffness", "tangential_damping"};
+                                      "clamp",    "friction", "tangential_stiffness", "tangential_damping",
+                                      "rolling_friction", "rolling_stiffness", "rolling_damping"};
 
 /// An end point: two finite numbers inside the world.
 std::array<double, 2> endPoint(const TableReader& in, const TableRef& t, const char* key, const Scene& scene) {

@@ -8,7 +8,8 @@ namespace particles::detail::scene_io {
 namespace {
 
 constexpr std::string_view kKeys[] = {"stiffness", "damping", "clamp", "sides",
-                                      "friction",  "tangential_stiffness", "tangential_damping"};
+                                      "friction",  "tangential_stiffness", "tangential_damping",
+                                      "rolling_friction", "rolling_stiffness", "rolling_damping"};
 
 void read(const TableReader& in, const toml::node* node, Scene& scene) {
     const TableRef t = in.table(node, "walls");

@@ -508,13 +508,17 @@ TEST(FrictionRolling, SceneKeysAndTheirErrors) {
 }
 
 TEST(FrictionRolling, TheTimeStepBoundsTheRotationalModeOfBothSprings) {
-    // Undamped, dt "auto" scales as 1/√k of the stiffest mode: with rolling it is 3·k_t + 2·k_r
-    // = k·(1 + 4.5·μ_r²) for the automatic springs, so dt shrinks by √1.045 at μ_r = 0.1.
-    const double dt0 = makeWorld(obliquePair(0.4, 0.0, "\"auto\""))->dt();
-    const double dt_r =
-        makeWorld(withLine(obliquePair(0.4, 0.0, "\"auto\""), "friction = 0.4\n", "friction = 0.4\nrolling_friction = 0.1\n"))
-            ->dt();
-    EXPECT_NEAR(dt0 / dt_r, std::sqrt(1.045), 1e-9);
+    // dt "auto" scales as 1/√k of the stiffest mode at a given damping ratio: with rolling it is
+    // 3·k_t + 2·k_r = k·(1 + 4.5·μ_r²) for the automatic springs, whose modes all have the normal
+    // damping ratio, so dt shrinks by √1.045 at μ_r = 0.1, damped or not (a damping that grew
+    // with the sum of the dashpots would lengthen the contact time instead).
+    for (const double damping : {0.0, 100.0}) {
+        SCOPED_TRACE(damping);
+        const std::string plain = obliquePair(0.4, damping, "\"auto\"");
+        const double dt0 = makeWorld(plain)->dt();
+        const double dt_r = makeWorld(withLine(plain, "friction = 0.4\n", "friction = 0.4\nrolling_friction = 0.1\n"))->dt();
+        EXPECT_NEAR(dt0 / dt_r, std::sqrt(1.045), 1e-9);
+    }
 }
 
 } // namespace

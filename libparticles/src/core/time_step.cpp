@@ -35,8 +35,13 @@ std::pair<double, double> stiffestMode(double stiffness, double damping, const F
     if (!friction.enabled()) return {stiffness, damping};
     double k_t = 3.0 * friction.stiffnessFor(stiffness), c_t = 3.0 * friction.dampingFor(damping);
     if (friction.rolling()) {
-        k_t += 2.0 * friction.rollingStiffnessFor(stiffness);
-        c_t += 2.0 * friction.rollingDampingFor(stiffness, damping);
+        // The coupled mode: the stiffnesses' sum, at the larger of the two modes' damping ratios
+        // (c/√k over the same mass), which gives the smaller stable step.
+        const double k_r = 2.0 * friction.rollingStiffnessFor(stiffness);
+        const double c_r = 2.0 * friction.rollingDampingFor(stiffness, damping);
+        const double ratio = std::max(c_t / std::sqrt(k_t), c_r / std::sqrt(k_r));
+        k_t += k_r;
+        c_t = ratio * std::sqrt(k_t);
     }
     return k_t > stiffness ? std::pair{k_t, c_t} : std::pair{stiffness, damping};
 }

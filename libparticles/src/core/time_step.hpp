@@ -12,7 +12,8 @@
 //                  rules take whichever of it and the normal mode is stiffer (stiffestMode())
 //   rolling        the rolling spring adds the mode k_r·r²/I = 2·k_r/m of a disk on a wall (a
 //                  pair's is at most that); it acts on the same ω as the tangential spring, so
-//                  their coupled mode is bounded by the sum 3·k_t + 2·k_r (damping 3·c_t + 2·c_r)
+//                  their coupled mode is bounded by the sum 3·k_t + 2·k_r, taken at the larger of
+//                  the two modes' damping ratios (the smaller critical step)
 //   auto           dt = min(t_c/50, 0.3·dt_crit)       (§1.4: contact switching pumps energy in
 //                  well below the linear limit: 0.3 keeps it within ~1 %)
 
@@ -40,7 +41,8 @@ struct ObstacleSpring {
 
 /// The spring (stiffness, damping) of the stiffer of the normal mode (k, c) and, with friction,
 /// the tangential mode (3·k_t, 3·c_t): with the automatic k_t = k/3 and c_t = c/3 the two are equal.
-/// With rolling resistance the rotational mode is bounded by (3·k_t + 2·k_r, 3·c_t + 2·c_r).
+/// With rolling resistance the rotational mode is bounded by the stiffness 3·k_t + 2·k_r at the
+/// larger damping ratio of the tangential mode (3·k_t, 3·c_t) and the rolling one (2·k_r, 2·c_r).
 std::pair<double, double> stiffestMode(double stiffness, double damping, const FrictionSettings& friction);
 
 /// Fills dt, t_c, steps per contact, dt_crit and the ceiling, from the disk contacts and the

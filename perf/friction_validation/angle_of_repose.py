@@ -13,7 +13,7 @@ The angle: the free surface is the highest disk top (y + r) in bins of width 2·
 each flank the bins between 15 % and 85 % of the pile's height (away from the rounded top and
 the toe) get a least-squares line; the angle is atan |slope|, averaged over the two flanks.
 
-  angle_of_repose.py PARTICLES WORK [--source pour|block] [--seed S] [--compare] [--picture PNG] [--frictionless] [--sweep 0,0.1,...] [--plot PNG] [--jobs J]
+  angle_of_repose.py PARTICLES WORK [--source pour|block] [--seed S] [--compare] [--picture PNG] [--frictionless] [--rolling MU_R] [--sweep 0,0.1,...] [--plot PNG] [--jobs J]
 """
 import argparse
 import csv
@@ -73,7 +73,7 @@ def block():
     return disks
 
 
-def scene_text(friction, wall_friction, traj):
+def scene_text(friction, wall_friction, traj, rolling=0.0):
     disks = block()
     groups = []
     for s in SIZES:
@@ -90,6 +90,7 @@ positions = [{positions}]
 """)
     steps = int(round(SOURCE["duration"] / DT))
     drag_table = f"\n[drag]\ncoefficient = {SOURCE['drag']!r}\n" if SOURCE["drag"] > 0 else ""
+    rolling_line = f"rolling_friction = {rolling!r}\n" if rolling > 0 else ""
     return f"""# Angle of repose: a block of {len(disks)} disks collapses on a rough floor (perf/friction_validation/angle_of_repose.py)
 [world]
 size = [{WORLD[0]!r}, {WORLD[1]!r}]
@@ -107,13 +108,13 @@ acceleration = [0.0, {-G!r}]
 stiffness = {K_N!r}
 damping = {C_PAIR!r}
 friction = {friction!r}
-
+{rolling_line}
 [walls]
 sides = ["bottom"]
 stiffness = {K_N!r}
 damping = {C_WALL!r}
 friction = {wall_friction!r}
-
+{rolling_line}
 [output]
 trajectory = "{traj}"
 every = {steps // 8}
@@ -209,11 +210,11 @@ def particles_history(traj, since):
     return out
 
 
-def run_particles(binary, folder, friction, wall_friction):
+def run_particles(binary, folder, friction, wall_friction, rolling=0.0):
     """The final disks, after printing the angle of the frames since 5 s."""
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, "repose.toml"), "w") as f:
-        f.write(scene_text(friction, wall_friction, "repose.h5"))
+        f.write(scene_text(friction, wall_friction, "repose.h5", rolling))
     r = subprocess.run([binary, "run", "repose.toml", "-q"], cwd=folder, capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"particles run {folder}/repose.toml: exit {r.returncode}\n{r.stdout}{r.stderr}")
@@ -298,6 +299,7 @@ def main():
     ap.add_argument("work")
     ap.add_argument("--compare", action="store_true", help="μ = 0.5 in both codes")
     ap.add_argument("--frictionless", action="store_true", help="μ = 0 (disks and floor) in particles")
+    ap.add_argument("--rolling", type=float, help="μ = 0.5 and this rolling_friction μ_r (disks and floor) in particles")
     ap.add_argument("--sweep", help="μ values for particles sweep --vary contacts.friction=...")
     ap.add_argument("--plot", help="PNG of angle against μ (with --sweep)")
     ap.add_argument("--jobs", type=int, default=2)
@@ -333,6 +335,11 @@ def main():
         pa = pile_angle(x, y, r)
         print(f"particles μ = 0 (floor too): angle {pa[0]:.2f}°, height {pa[1] / R0:.2f} r0, "
               f"{len(x)} of {SOURCE['columns'] * SOURCE['rows']} disks left in the world")
+    if a.rolling:
+        x, y, r, ke = run_particles(binary, os.path.join(a.work, f"particles-mu0.5-roll{a.rolling}"), 0.5, 0.5, a.rolling)
+        pa = pile_angle(x, y, r)
+        print(f"particles μ = 0.5, μ_r = {a.rolling}: angle {pa[0]:.2f}° (flanks {pa[2][0]:.2f}°, {pa[2][1]:.2f}°), "
+              f"height {pa[1] / R0:.2f} r0, {len(x)} disks, kinetic energy at the end {ke:.3g} J")
     if a.sweep:
         folder = os.path.join(a.work, "sweep")
         with open(os.path.join(a.work, "repose.toml"), "w") as f:

@@ -96,7 +96,7 @@ struct ContactSettings {
     bool neighbour_list = true;
     bool skin_auto = true; ///< skin = kAutoSkinDiameters × the largest diameter
     double skin = 0.0;     ///< (unit: m) the list's margin beyond contact, when skin_auto is false
-    FrictionSettings tangential; ///< contacts.friction, contacts.tangential_*
+    FrictionSettings tangential; ///< contacts.friction, contacts.tangential_*, contacts.rolling_*
 };
 
 /// The automatic skin as a fraction of the largest disk diameter (docs/performance.md,
@@ -110,7 +110,7 @@ struct WallSettings {
     double damping = 0.0;     ///< (unit: N·s/m)
     bool clamp = false;       ///< no attractive tail, as ContactSettings::clamp
     std::array<bool, 4> sides{true, true, true, true}; ///< left, right, bottom, top
-    FrictionSettings tangential; ///< walls.friction, walls.tangential_*
+    FrictionSettings tangential; ///< walls.friction, walls.tangential_*, walls.rolling_*
 };
 
 /// Linear drag: a = −coefficient · v, the same for every disk.

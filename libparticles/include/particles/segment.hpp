@@ -17,7 +17,7 @@ struct SegmentWall {
     double stiffness = 1e5;               ///< (unit: N/m), as [walls]
     double damping = 0.0;                 ///< (unit: N·s/m)
     bool clamp = false;                   ///< no attractive tail (docs/numerics.md §2.2)
-    FrictionSettings tangential;          ///< friction, tangential_stiffness, tangential_damping, as [walls]
+    FrictionSettings tangential;          ///< friction, tangential_*, rolling_*, as [walls]
     SourceLocation where;                 ///< the entry's table, for messages after parsing
 };
 

@@ -10,10 +10,11 @@ rolling sds k_r c_r μ_r damping mass_velocity`, `fix nve/sphere disc`), under g
   rest    tan θ = 0.05 < μ_r: at rest (the speed after 2 s)
   rolls   tan θ = 0.15 > μ_r: a = ⅔·g·(sin θ − μ_r cos θ)
 
-Both codes run the same dt (particles' "auto" for this scene) and report v_x at 0.5 s and 1.5 s.
+Both codes run the same dt (particles' "auto" for this scene, times F) and report v_x at 0.5 s and 1.5 s.
 
-  rolling_resistance.py PARTICLES WORK
+  rolling_resistance.py PARTICLES WORK [--dt-factor F]
 """
+import argparse
 import math
 import os
 import re
@@ -41,12 +42,12 @@ def expected(name, theta):
     return 2.0 / 3.0 * G * (math.sin(theta) - MU_R * math.cos(theta))
 
 
-def scene(theta, v0, steps, every):
+def scene(theta, v0, steps, every, dt='"auto"'):
     y0 = 1.0 - M * G * math.cos(theta) / K
     return f"""[world]
 size = [400.0, 50.0]
 [time]
-dt = "auto"
+dt = {dt}
 precision = "float64"
 steps = {steps}
 [[particles]]
@@ -100,19 +101,22 @@ def particles_dt(binary, folder, theta, v0):
 
 
 def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    binary, work = os.path.abspath(sys.argv[1]), sys.argv[2]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("particles")
+    ap.add_argument("work")
+    ap.add_argument("--dt-factor", type=float, default=1.0, help="both codes' dt = particles' auto dt × F")
+    a = ap.parse_args()
+    binary, work = os.path.abspath(a.particles), a.work
     print("| case | expected a (m/s²) | particles a | LAMMPS a | particles v(0.5 s), v(1.5 s) | LAMMPS v(0.5 s), v(1.5 s) |")
     print("|---|---|---|---|---|---|")
     for name, (theta, v0) in CASES.items():
         folder = os.path.join(work, name)
         os.makedirs(folder, exist_ok=True)
-        dt = particles_dt(binary, folder, theta, v0)
+        dt = particles_dt(binary, folder, theta, v0) * a.dt_factor
         every = round(0.5 / dt)
         steps = 3 * every
         with open(os.path.join(folder, "disk.toml"), "w") as f:
-            f.write(scene(theta, v0, steps, every))
+            f.write(scene(theta, v0, steps, every, repr(dt)))
         r = subprocess.run([binary, "run", "disk.toml", "-q", "--threads", "1"], cwd=folder, capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"particles: exit {r.returncode}\n{r.stdout}{r.stderr}")

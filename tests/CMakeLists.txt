@@ -223,6 +223,13 @@ if(NOT PARTICLES_SANITIZE)
   # no __pycache__ in the source tree (the script imports its LAMMPS module from there)
   set_tests_properties(FrictionValidation.ObliqueImpactsAgainstLammps PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV};PYTHONDONTWRITEBYTECODE=1")
+  # Rolling resistance against LAMMPS rolling sds: one disk on a floor and on inclines below and
+  # above tan θ = μ_r, the same dt (docs/granular.md); measured agreement 2e-13.
+  add_test(NAME FrictionValidation.RollingResistanceAgainstLammps
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/perf/friction_validation/rolling_resistance.py
+            $<TARGET_FILE:particles> ${CMAKE_CURRENT_BINARY_DIR}/rolling_resistance --tolerance 1e-9)
+  set_tests_properties(FrictionValidation.RollingResistanceAgainstLammps PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV};PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # Issue 18 (docs/reliability.md): checksums against damaged trajectories, resource limits

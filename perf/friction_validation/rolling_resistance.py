@@ -12,7 +12,11 @@ rolling sds k_r c_r μ_r damping mass_velocity`, `fix nve/sphere disc`), under g
 
 Both codes run the same dt (particles' "auto" for this scene, times F) and report v_x at 0.5 s and 1.5 s.
 
-  rolling_resistance.py PARTICLES WORK [--dt-factor F]
+  rolling_resistance.py PARTICLES WORK [--dt-factor F] [--tolerance T]
+
+--tolerance T: exit 1 unless each code's a, and v_x at 1.5 s on the inclines, differ by at most T
+(absolute, SI) from the other's, and particles' a from the analytic value by T + 1e-4 of it (the
+ctest FrictionValidation.RollingResistanceAgainstLammps). Exit 77 when `lmp` is not installed.
 """
 import argparse
 import math
@@ -105,7 +109,12 @@ def main():
     ap.add_argument("particles")
     ap.add_argument("work")
     ap.add_argument("--dt-factor", type=float, default=1.0, help="both codes' dt = particles' auto dt × F")
+    ap.add_argument("--tolerance", type=float)
     a = ap.parse_args()
+    if a.tolerance is not None and LMP is None:
+        print("lmp is not installed: nothing to compare")
+        sys.exit(77)
+    worst = 0.0
     binary, work = os.path.abspath(a.particles), a.work
     print("| case | expected a (m/s²) | particles a | LAMMPS a | particles v(0.5 s), v(1.5 s) | LAMMPS v(0.5 s), v(1.5 s) |")
     print("|---|---|---|---|---|---|")
@@ -136,8 +145,16 @@ def main():
             lv = [(float(a[1]), float(a[2])) for a in rows]
             la = (lv[3][1] - lv[1][1]) / (lv[3][0] - lv[1][0])
             row += f"{la:.9g} | "
+            if name != "rest":
+                worst = max(worst, abs(p[2] - la), abs(p[2] - expected(name, theta)) - 1e-4 * abs(expected(name, theta)))
+            if name != "floor":
+                worst = max(worst, abs(p[1] - lv[3][1]))
         row += f"{p[0]:.9g}, {p[1]:.9g} | " + (f"{lv[1][1]:.9g}, {lv[3][1]:.9g} |" if lv else "|")
         print(row)
+    print(f"largest difference beyond the allowance: {worst:.3g}")
+    if a.tolerance is not None and worst > a.tolerance:
+        print(f"FAIL: a difference exceeds the tolerance {a.tolerance}")
+        sys.exit(1)
 
 
 if __name__ == "__main__":

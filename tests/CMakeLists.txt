@@ -223,6 +223,15 @@ if(NOT PARTICLES_SANITIZE)
   # no __pycache__ in the source tree (the script imports its LAMMPS module from there)
   set_tests_properties(FrictionValidation.ObliqueImpactsAgainstLammps PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${PARTICLES_TEST_ENV};PYTHONDONTWRITEBYTECODE=1")
+  # Issue 13 (docs/granular.md, "Hopper discharge"): a 24 d0 silo of 1,000 disks discharges through
+  # D = 6..10 d0 at μ = 0.5 (Beverloo: b in 1.5 ± 0.15, k in [1, 3] d0 with b = 3/2) and at μ = 0
+  # (k below 1 d0, the rate falling as the fill drains); the full study is the script's default
+  add_test(NAME FrictionValidation.HopperDischargeFollowsBeverloo
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/perf/friction_validation/hopper_beverloo.py
+            $<TARGET_FILE:particles> ${CMAKE_CURRENT_BINARY_DIR}/hopper_beverloo --fresh
+            --silo 24 --disks 1000 --widths 6,7,8,9,10 --frictionless --test)
+  set_tests_properties(FrictionValidation.HopperDischargeFollowsBeverloo PROPERTIES
+    TIMEOUT 300 ENVIRONMENT "${PARTICLES_TEST_ENV};PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # Issue 18 (docs/reliability.md): checksums against damaged trajectories, resource limits

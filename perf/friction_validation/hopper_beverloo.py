@@ -341,6 +341,36 @@ def plot(groups, png):
     print(f"# wrote {png}")
 
 
+def verdict(groups, mu):
+    """--test: None when the frictional silo follows Beverloo's law and the frictionless one (when run)
+    does not give its k, else the failures. The checks: the rate grows with D; the free fit's b is
+    within 1.5 ± 0.15; with b held at 3/2, k lies in [1, 3] d0 (Beverloo's empty annulus of one to three
+    grains); at μ = 0 that k is below 1 d0 and the rate falls from the window's first half to its
+    second at every width (no Janssen screening: the rate follows the fill's height)."""
+    failures = []
+    for label, ok, fit, fixed in groups:
+        rates = [r["rate"]["w"] for r in sorted(ok, key=lambda r: r["D"])]
+        if label == f"μ = {mu:g}":
+            if len(ok) != len({r["D"] for r in ok}) or len(ok) < 4:
+                failures.append(f"{label}: {len(ok)} steady windows (a clog or a short run)")
+            if any(b <= a for a, b in zip(rates, rates[1:])):
+                failures.append(f"{label}: the rate does not grow with D: {rates}")
+            if not abs(fit["b"] - 1.5) <= 0.15:
+                failures.append(f"{label}: b = {fit['b']:.3f}, outside 1.5 ± 0.15")
+            if not 1.0 <= fixed["k"] <= 3.0:
+                failures.append(f"{label}: k = {fixed['k']:.2f} d0 with b = 3/2, outside [1, 3]")
+        else:
+            if not fixed["k"] < 1.0:
+                failures.append(f"{label}: k = {fixed['k']:.2f} d0 with b = 3/2, not below 1")
+            if not all(r["rate"]["w2"] < r["rate"]["w1"] for r in ok):
+                failures.append(f"{label}: the rate does not fall as the fill drains at every width")
+    for f in failures:
+        print("FAIL: " + f)
+    if not failures:
+        print("PASS: " + "; ".join(describe(fit, label) for label, ok, fit, fixed in groups))
+    return 1 if failures else None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("particles", help="the particles binary")
@@ -389,11 +419,7 @@ def main():
     if a.plot:
         plot(groups, a.plot)
     if a.test:
-        fit = groups[0][2]
-        if not abs(fit["b"] - 1.5) <= 0.15:
-            sys.exit(f"FAIL: b = {fit['b']:.3f}, outside 1.5 ± 0.15")
-        print(f"PASS: b = {fit['b']:.3f} within 1.5 ± 0.15")
-
+        sys.exit(verdict(groups, a.friction))
 
 if __name__ == "__main__":
     main()

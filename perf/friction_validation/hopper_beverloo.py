@@ -15,8 +15,10 @@ the silo at least one silo width high (Janssen: the rate does not depend on the 
 that). The fit is W = C·(D − k·d0)^b with C, k and b free, least squares on log W over every run
 (each seed of each width one point), Gauss–Newton, standard errors from s²·(JᵀJ)⁻¹.
 
-  hopper_beverloo.py PARTICLES WORK [--widths 5,6,7,8,10,12] [--seeds 1,2,3] [--friction 0.5]
-                     [--frictionless] [--plot PNG] [--markdown] [--test]
+  hopper_beverloo.py PARTICLES WORK [--widths 5,6,7,8,10,12,14,16] [--seeds 1,2,3] [--disks 2600]
+                     [--silo 40] [--friction 0.5] [--frictionless] [--plot PNG] [--fresh] [--test]
+
+The tables print as Markdown; docs/granular.md ("Hopper discharge") has the study's.
 """
 import argparse
 import csv
@@ -162,7 +164,10 @@ def steady_rate(t, out, n, height):
         if t[-1] - t[last] < 5 * T_UNIT:
             return None                          # still flowing: the run was too short
         clog = float(t[last])
-        end = out[np.nonzero(t <= clog - 2 * T_UNIT)[0][-1]]
+        before = np.nonzero(t <= clog - 2 * T_UNIT)[0]
+        if len(before) == 0:
+            return None
+        end = out[before[-1]]
     if end - start < MIN_WINDOW:
         return None
     i0 = int(np.argmax(out >= start))
@@ -280,7 +285,7 @@ def dt_of(binary, folder, n, mu, duration):
     sys.exit("particles info printed no dt line")
 
 
-def report(rows, markdown):
+def report(rows):
     ok = [r for r in rows if r["rate"] is not None]
     print("| μ | D (d0) | seed | W (disks/s) | ± | first half, second half | window (s), disks in it | disks out at the end | clog at (s) | warnings | peak overlap (% r_min) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -383,7 +388,6 @@ def main():
     ap.add_argument("--frictionless", action="store_true", help="also the same study at μ = 0")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--plot", help="PNG of W against D")
-    ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--test", action="store_true", help="exit 1 unless b is within 1.5 ± 0.15")
     ap.add_argument("--fresh", action="store_true", help="remove WORK first (otherwise its finished runs are reused)")
     a = ap.parse_args()
@@ -404,7 +408,7 @@ def main():
     for mu in [a.friction] + ([0.0] if a.frictionless else []):
         # μ = 0 on the first seed only (machine time)
         rows = study(binary, a.work, a.disks, mu, seeds if mu == a.friction else seeds[:1], widths, a.jobs)
-        ok = report(rows, a.markdown)
+        ok = report(rows)
         fit = fit_beverloo([r["D"] for r in ok], [r["rate"]["w"] for r in ok])
         fixed = fit_beverloo([r["D"] for r in ok], [r["rate"]["w"] for r in ok], fixed_b=1.5)
         print(describe(fit, f"μ = {mu:g}, fit"))

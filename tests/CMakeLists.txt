@@ -244,7 +244,11 @@ target_include_directories(reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/libpa
 target_link_libraries(reliability_tests PRIVATE particles::h5md GTest::gtest ${HDF5_C_LIBRARIES})
 target_compile_definitions(reliability_tests PRIVATE PARTICLES_BINARY="$<TARGET_FILE:particles>"
   PARTICLES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(reliability_tests particles)
+add_dependencies(reliability_tests particles kill_at_write)
+# Preloaded into the binary by the kill-point tests: a SIGKILL at the n-th write of a run.
+add_library(kill_at_write MODULE reliability/kill_at_write.cpp)
+target_link_libraries(kill_at_write PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(reliability_tests PRIVATE KILL_AT_WRITE_LIBRARY="$<TARGET_FILE:kill_at_write>")
 gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 
 # The fuzz targets' seed corpora and the inputs fuzz runs found (tests/fuzz/regressions/), each

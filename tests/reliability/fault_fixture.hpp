@@ -61,13 +61,12 @@ protected:
     /// h5py's view of a trajectory: "FRAMES STEP_OF_LAST_FRAME CHECKPOINT_STEP", or the error.
     /// Its last frame must equal, bit for bit, the frame of the same step in reference.h5 when
     /// the test wrote one (reference()): the last complete frame is intact.
-    /// `back`: which frame from the end is read (1: the last).
-    std::string h5pyView(const std::string& file, int back = 1) const {
+    std::string h5pyView(const std::string& file) const {
         const std::string out = path("h5py.out");
         const std::string script =
             "import h5py, numpy, os, sys\n"
             "f = h5py.File(sys.argv[1], 'r')\n"
-            "n = int(f['particles/all'].attrs['frames']) - int(sys.argv[3]) + 1\n"
+            "n = int(f['particles/all'].attrs['frames'])\n"
             "p = f['particles/all/position/value'][n - 1]\n"
             "step = int(f['particles/all/position/step'][n - 1])\n"
             "assert numpy.isfinite(p).all()\n"
@@ -79,8 +78,7 @@ protected:
             "        assert numpy.array_equal(here, there), name + ' of the last frame differs from the reference'\n"
             "print(n, step, int(f['checkpoint'].attrs['step']))\n";
         const std::string command = "/usr/bin/python3 -c " + shellQuote(script) + " " + shellQuote(file) + " " +
-                                    shellQuote(path("reference.h5")) + " " + std::to_string(back) + " > " + shellQuote(out) +
-                                    " 2>&1";
+                                    shellQuote(path("reference.h5")) + " > " + shellQuote(out) + " 2>&1";
         const int status = std::system(command.c_str());
         return (status == 0 ? "" : "error: ") + fileText(out);
     }

@@ -5,19 +5,18 @@
 // kills land in steps, frames, flushes and checkpoints alike.
 //
 // After each kill: h5py opens the file and its last complete frame equals the uninterrupted run's
-// frame of that step, bit for bit (or, for the open bug below, the last frame before those past the
-// recorded end of allocation). At the end: the resumed run's state hash is the uninterrupted
+// frame of that step, bit for bit. At the end: the resumed run's state hash is the uninterrupted
 // run's, and so is every frame of the file, so each of the 50 resumptions continued bit for bit.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <chrono>
 #include <csignal>
-#include <iostream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -55,6 +54,67 @@ std::string framesDifferingFrom(const std::string& file, const std::string& refe
     return status == 0 ? "" : fileText(out);
 }
 
+/// `particles ARGS` SIGKILLed at its `write`-th pwrite() (kill_at_write.cpp): whether it was.
+bool killedAtWrite(const std::vector<std::string>& args, long write, const std::string& log_base) {
+    ::setenv("LD_PRELOAD", KILL_AT_WRITE_LIBRARY, 1);
+    ::setenv("KILL_AT_WRITE", std::to_string(write).c_str(), 1);
+    const pid_t pid = startParticles(args, log_base);
+    ::unsetenv("LD_PRELOAD"); // not into h5py
+    ::unsetenv("KILL_AT_WRITE");
+    return pid > 0 && waitParticles(pid, log_base).signal == SIGKILL;
+}
+
+/// The files among `files` whose last committed frame does not read with h5py or differs from
+/// the frame of its step in `reference`: "" when there is none, else one line for each.
+std::string unreadableLastFrames(const std::vector<std::string>& files, const std::string& reference,
+                                 const std::string& out) {
+    const std::string script =
+        "import h5py, numpy, sys\n"
+        "r = h5py.File(sys.argv[1], 'r')\n"
+        "steps = list(r['particles/all/position/step'][:])\n"
+        "for name in sys.argv[2:]:\n"
+        "    try:\n"
+        "        with h5py.File(name, 'r') as f:\n"
+        "            n = int(f['particles/all'].attrs['frames'])\n"
+        "            k = steps.index(int(f['particles/all/position/step'][n - 1]))\n"
+        "            for s in ('position', 'velocity'):\n"
+        "                v = 'particles/all/' + s + '/value'\n"
+        "                assert numpy.array_equal(f[v][n - 1], r[v][k]), s + ' differs from the reference'\n"
+        "    except Exception as e:\n"
+        "        print(name, e)\n";
+    std::string command = "/usr/bin/python3 -c " + shellQuote(script) + " " + shellQuote(reference);
+    for (const std::string& file : files) command.append(" ").append(shellQuote(file));
+    command.append(" > ").append(shellQuote(out)).append(" 2>&1");
+    const int status = std::system(command.c_str());
+    return status == 0 ? fileText(out) : "h5py failed: " + fileText(out);
+}
+
+// A run killed at each write of one frame and its checkpoint (the 46 pwrite() calls from the 400th,
+// frame 8), resumed, and killed again at the 80th write of the resumed run, a frame later. HDF5
+// (1.10.8) does not write the end of allocation that the resume extends over what the killed
+// flush left (H5Fincrement_filesize) to the superblock, and the resumed run put its next frame in
+// the space that cutting those rows freed: the writer before the fix left that frame past the
+// recorded end at write 405 ("addr overflow", docs/reliability.md). Every file, killed once or
+// twice, must read its last committed frame, equal to the uninterrupted run's.
+TEST_F(Fault, KillsAtEachWriteOfAFrameAndAfterItsResumeLeaveTheLastFrameReadable) {
+    constexpr long kFirstWrite = 400, kWrites = 46, kWriteOfResumedRun = 80;
+    const std::string scene = writeScene("small.toml", smallBlocksScene(150));
+    reference(scene, 2000);
+    std::vector<std::string> files;
+    for (long write = kFirstWrite; write < kFirstWrite + kWrites; ++write) {
+        SCOPED_TRACE("killed at write " + std::to_string(write));
+        const std::string killed = path("killed_" + std::to_string(write) + ".h5");
+        ASSERT_TRUE(killedAtWrite({"run", scene, "--every", "20", "--steps", "2000", "-o", killed}, write,
+                                  path("first")));
+        const std::string resumed = path("resumed_" + std::to_string(write) + ".h5");
+        fs::copy_file(killed, resumed);
+        ASSERT_TRUE(killedAtWrite({"run", "--resume", resumed, "--steps", "2000"}, kWriteOfResumedRun,
+                                  path("second")));
+        files.insert(files.end(), {killed, resumed});
+    }
+    EXPECT_EQ(unreadableLastFrames(files, path("reference.h5"), path("last_frames.out")), "");
+}
+
 TEST_F(Fault, FiftySigkillsOfOneRunEachLeaveAReadableFileThatResumesBitForBit) {
     const std::string scene = writeScene("small.toml", smallBlocksScene(150));
     const std::string hash = reference(scene, kTotalSteps);
@@ -67,7 +127,7 @@ TEST_F(Fault, FiftySigkillsOfOneRunEachLeaveAReadableFileThatResumesBitForBit) {
 
     const std::string file = path("killed.h5");
     const std::vector<std::string> tail{"--steps", std::to_string(kTotalSteps), "--progress-every", "0.25%"};
-    int survived = 0, past_recorded_end = 0, most_frames_past = 0;
+    int survived = 0;
     long previous_checkpoint = -1;
     for (int k = 0; k < kKills; ++k) {
         SCOPED_TRACE("kill " + std::to_string(k) + ", armed at step " + std::to_string(armed_at[k]));
@@ -84,17 +144,7 @@ TEST_F(Fault, FiftySigkillsOfOneRunEachLeaveAReadableFileThatResumesBitForBit) {
         ::kill(pid, SIGKILL);
         const ChildResult r = waitParticles(pid, path("segment"));
         ASSERT_EQ(r.signal, SIGKILL) << "the run ended by itself (status " << r.status << "): " << r.err << r.out;
-        std::string view = h5pyView(file); // "FRAMES STEP CHECKPOINT_STEP"
-        if (view.find("addr overflow") != std::string::npos) {
-            // An open bug (docs/reliability.md): now and then the last committed frames' chunks
-            // lie past the end of allocation that the superblock records, and no reader but
-            // --resume (which extends it) reads them. The frames before them must be intact.
-            ++past_recorded_end;
-            int back = 2;
-            for (; back <= 20 && (view = h5pyView(file, back)).find("addr overflow") != std::string::npos; ++back) {
-            }
-            most_frames_past = std::max(most_frames_past, back - 1);
-        }
+        const std::string view = h5pyView(file); // "FRAMES STEP CHECKPOINT_STEP"
         EXPECT_EQ(view.rfind("error", 0), std::string::npos) << view;
         std::istringstream fields(view);
         long frames = 0, step = 0, checkpoint = 0;
@@ -105,8 +155,6 @@ TEST_F(Fault, FiftySigkillsOfOneRunEachLeaveAReadableFileThatResumesBitForBit) {
         survived += !HasFailure();
     }
     EXPECT_EQ(survived, kKills);
-    std::cout << "kills whose last committed frame lay past the recorded end of allocation: " << past_recorded_end
-              << " of " << kKills << " (at most " << most_frames_past << " frames past it)\n";
     expectResumesBitForBit(file, kTotalSteps, hash);
     EXPECT_EQ(framesDifferingFrom(file, path("reference.h5"), path("frames.out")), "");
 }

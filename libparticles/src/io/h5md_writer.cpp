@@ -786,12 +786,21 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     Hdf5Context context(path);
     const PropertyList access = detail::writerAccess(context);
     File file = detail::openFile(context, H5F_ACC_RDWR, access.get());
-    const hid_t f = file.get();
-    detail::shareWriteLock(context, f);
+    detail::shareWriteLock(context, file.get());
     // A run killed in the middle of a flush may have left data, and an index pointing to it, past
     // the end-of-allocation that the superblock records (the superblock is written last). Only
-    // rows past the frame count can point there, but cutting them must not trip over it.
-    context.checkStatus(H5Fincrement_filesize(f, 0), "extend the allocated space of");
+    // rows past the frame count can point there, but cutting them must not trip over it: the
+    // allocation is extended to the end of the file, and the file closed and opened again so that
+    // the superblock records it. H5Fincrement_filesize alone does not mark the superblock dirty
+    // (HDF5 1.10.8), and the rows cut below free their chunks to the free-space manager: the next
+    // frames reused that space, no allocation rewrote the superblock, and a kill then left
+    // committed frames past the recorded end ("addr overflow" for every reader but --resume).
+    // Between the close and the open another writer could take the file; this open then fails.
+    context.checkStatus(H5Fincrement_filesize(file.get(), 0), "extend the allocated space of");
+    context.checkStatus(file.close(), "close");
+    file = detail::openFile(context, H5F_ACC_RDWR, access.get());
+    const hid_t f = file.get();
+    detail::shareWriteLock(context, f);
 
     std::string fallback; // readResumeData() reports it; the slot is the one it read
     const int slot = detail::readableCheckpointSlot(context, f, fallback);

@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <sys/file.h>
-#include <sys/mount.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -19,6 +18,7 @@
 #include <thread>
 
 #include "reliability/fault_fixture.hpp"
+#include "reliability/scoped_mount.hpp"
 
 namespace particles::test {
 namespace {
@@ -64,8 +64,8 @@ TEST_F(Fault, FileSizeSignalEndsTheRunBeforeItWritesAFrame) {
 TEST_F(Fault, FullTmpfsKeepsTheFramesAndResumesBitForBit) {
     const std::string mount_point = path("tmpfs");
     fs::create_directories(mount_point);
-    if (::geteuid() != 0 || ::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=2m") != 0)
-        GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
+    ScopedMount tmpfs = ScopedMount::tmpfs(mount_point, "size=2m");
+    if (!tmpfs.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
     const std::string scene = writeScene("small.toml", smallBlocksScene(150));
     const std::string hash = reference(scene, kSteps);
     // A trajectory larger than the whole (small) file system is refused before it starts (exit 2)...
@@ -94,7 +94,7 @@ TEST_F(Fault, FullTmpfsKeepsTheFramesAndResumesBitForBit) {
     const std::string view = h5pyView(file);
     EXPECT_EQ(view.rfind("error", 0), std::string::npos) << view;
     fs::copy_file(file, path("copied.h5"));
-    ::umount(mount_point.c_str());
+    tmpfs.unmount();
     expectResumesBitForBit(path("copied.h5"), kSteps, hash);
 }
 

@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <fcntl.h>
-#include <sys/mount.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <thread>
 
 #include "reliability/fault_fixture.hpp"
+#include "reliability/scoped_mount.hpp"
 
 namespace particles::test {
 namespace {
@@ -23,12 +23,6 @@ constexpr int kLongSteps = 6000; // 301 frames of 300 disks: about 6 MB, a secon
 
 /// `sh -c COMMAND` quietly: true when it exits 0.
 bool quietly(const std::string& command) { return std::system((command + " > /dev/null 2>&1").c_str()) == 0; }
-
-/// Unmounts `mount_point` at the end of a test, whatever its outcome.
-struct Unmount {
-    std::string mount_point;
-    ~Unmount() { ::umount2(mount_point.c_str(), MNT_DETACH); }
-};
 
 // ext4 remounts itself read-only after an I/O error (errors=remount-ro); its `abort` option does
 // the same on demand. A plain `mount -o remount,ro` is refused (EBUSY) while a file is open for
@@ -41,9 +35,10 @@ TEST_F(Fault, FileSystemTurnedReadOnlyMidRunStopsTheRunAndResumesBitForBit) {
     fs::create_directories(mount_point);
     if (!quietly("truncate -s 32M " + shellQuote(image) + " && mkfs.ext4 -q -F " + shellQuote(image)))
         GTEST_SKIP() << "mkfs.ext4 (e2fsprogs) cannot make an image here";
+    ownMountNamespace(); // the shell's mount is then in it
     if (!quietly("mount -o loop " + shellQuote(image) + " " + shellQuote(mount_point)))
         GTEST_SKIP() << "mount -o loop is not permitted here (no loop devices in this container?)";
-    Unmount unmount{mount_point};
+    const ScopedMount unmount(mount_point);
     const std::string scene = writeScene("small.toml", smallBlocksScene(150));
     const std::string hash = reference(scene, kLongSteps);
     const std::string file = mount_point + "/t.h5";
@@ -104,9 +99,8 @@ TEST_F(Fault, FileSizeLimitBeforeTheFirstFrameLeavesNoTrajectory) {
 TEST_F(Fault, FullTmpfsBeforeTheFirstFrameLeavesNoTrajectory) {
     const std::string mount_point = path("tmpfs");
     fs::create_directories(mount_point);
-    if (::geteuid() != 0 || ::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=1m") != 0)
-        GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
-    Unmount unmount{mount_point};
+    const ScopedMount tmpfs = ScopedMount::tmpfs(mount_point, "size=1m");
+    if (!tmpfs.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
     const std::string scene = writeScene("small.toml", smallBlocksScene(150));
     for (const int free_kib : {0, 8, 40, 120}) {
         SCOPED_TRACE(std::to_string(free_kib) + " KiB free");

@@ -6,7 +6,6 @@
 // sweep::writeFileAtomically), nor a temporary file.
 
 #include <gtest/gtest.h>
-#include <sys/mount.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "reliability/fault_fixture.hpp"
+#include "reliability/scoped_mount.hpp"
 
 namespace particles::test {
 namespace {
@@ -59,14 +59,14 @@ TEST_F(Fault, PngFramesOnAFullDiskEndWithWholeFramesOnly) {
     // A tmpfs that fills after some frames: those are whole, the one that did not fit is absent.
     const std::string mount_point = path("tmpfs");
     fs::create_directories(mount_point);
-    if (::geteuid() != 0 || ::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=96k") != 0)
-        GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
+    ScopedMount tmpfs = ScopedMount::tmpfs(mount_point, "size=96k");
+    if (!tmpfs.mounted()) GTEST_SKIP() << "needs root to mount a small tmpfs (CI runs as root)";
     const ChildResult full = runParticles({"render", scene, "-o", mount_point + "/", "--frames", "60", "--every", "20",
                                            "--width", "320", "--height", "240", "-q"}, path("full"));
     const std::vector<std::string> written = filesIn(mount_point, ".png");
     const std::vector<std::string> hidden = filesIn(mount_point, "");
     const std::string broken = brokenFiles(written);
-    ::umount(mount_point.c_str());
+    tmpfs.unmount();
     EXPECT_EQ(full.status, 1) << full.err;
     EXPECT_NE(full.err.find("No space left on device"), std::string::npos) << full.err;
     ASSERT_FALSE(written.empty()) << full.err;

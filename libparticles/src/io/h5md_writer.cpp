@@ -64,7 +64,8 @@
 //   512 earlier frames of that series.
 // - A kill in the middle of a flush can leave a chunk index pointing past the end-of-allocation
 //   that the superblock records (it is written last); openForResume() extends that to the end
-//   of the file before it cuts rows (H5Fincrement_filesize).
+//   of the file before it cuts rows (H5Fincrement_filesize), and closes and reopens the file so
+//   that the superblock records it before any frame reuses the space the cut rows free.
 // Readers (readLastFrame, openForResume) take the first @frames rows of every series, and the
 // checkpoint slot that detail::committedCheckpointSlot() finds. The caller writes a frame, then
 // the checkpoint of the same step; a run killed between the two leaves frames past the

@@ -248,6 +248,9 @@ add_dependencies(reliability_tests particles kill_at_write)
 # Preloaded into the binary by the kill-point tests: a SIGKILL at the n-th write of a run.
 add_library(kill_at_write MODULE reliability/kill_at_write.cpp)
 target_link_libraries(kill_at_write PRIVATE ${CMAKE_DL_LIBS})
+# Not instrumented in the sanitizer builds: preloaded, it would pull their runtime in before the binary's.
+target_compile_options(kill_at_write PRIVATE -fno-sanitize=all)
+target_link_options(kill_at_write PRIVATE -fno-sanitize=all)
 target_compile_definitions(reliability_tests PRIVATE KILL_AT_WRITE_LIBRARY="$<TARGET_FILE:kill_at_write>")
 gtest_discover_tests(reliability_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${PARTICLES_TEST_ENV}")
 

@@ -56,11 +56,17 @@ std::string framesDifferingFrom(const std::string& file, const std::string& refe
 
 /// `particles ARGS` SIGKILLed at its `write`-th pwrite() (kill_at_write.cpp): whether it was.
 bool killedAtWrite(const std::vector<std::string>& args, long write, const std::string& log_base) {
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string saved_asan = asan != nullptr ? asan : "";
     ::setenv("LD_PRELOAD", KILL_AT_WRITE_LIBRARY, 1);
     ::setenv("KILL_AT_WRITE", std::to_string(write).c_str(), 1);
+    // An AddressSanitizer build refuses to start with a library preloaded before its runtime.
+    ::setenv("ASAN_OPTIONS", (saved_asan + (saved_asan.empty() ? "" : ":") + "verify_asan_link_order=0").c_str(), 1);
     const pid_t pid = startParticles(args, log_base);
     ::unsetenv("LD_PRELOAD"); // not into h5py
     ::unsetenv("KILL_AT_WRITE");
+    if (asan != nullptr) ::setenv("ASAN_OPTIONS", saved_asan.c_str(), 1);
+    else ::unsetenv("ASAN_OPTIONS");
     return pid > 0 && waitParticles(pid, log_base).signal == SIGKILL;
 }
 

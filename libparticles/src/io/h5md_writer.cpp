@@ -64,7 +64,8 @@
 //   512 earlier frames of that series.
 // - A kill in the middle of a flush can leave a chunk index pointing past the end-of-allocation
 //   that the superblock records (it is written last); openForResume() extends that to the end
-//   of the file before it cuts rows (H5Fincrement_filesize).
+//   of the file before it cuts rows (H5Fincrement_filesize), and closes and reopens the file so
+//   that the superblock records it before any frame reuses the space the cut rows free.
 // Readers (readLastFrame, openForResume) take the first @frames rows of every series, and the
 // checkpoint slot that detail::committedCheckpointSlot() finds. The caller writes a frame, then
 // the checkpoint of the same step; a run killed between the two leaves frames past the
@@ -786,12 +787,21 @@ std::unique_ptr<H5mdWriter> H5mdWriter::openForResume(const std::string& path) {
     Hdf5Context context(path);
     const PropertyList access = detail::writerAccess(context);
     File file = detail::openFile(context, H5F_ACC_RDWR, access.get());
-    const hid_t f = file.get();
-    detail::shareWriteLock(context, f);
+    detail::shareWriteLock(context, file.get());
     // A run killed in the middle of a flush may have left data, and an index pointing to it, past
     // the end-of-allocation that the superblock records (the superblock is written last). Only
-    // rows past the frame count can point there, but cutting them must not trip over it.
-    context.checkStatus(H5Fincrement_filesize(f, 0), "extend the allocated space of");
+    // rows past the frame count can point there, but cutting them must not trip over it: the
+    // allocation is extended to the end of the file, and the file closed and opened again so that
+    // the superblock records it. H5Fincrement_filesize alone does not mark the superblock dirty
+    // (HDF5 1.10.8), and the rows cut below free their chunks to the free-space manager: the next
+    // frames reused that space, no allocation rewrote the superblock, and a kill then left
+    // committed frames past the recorded end ("addr overflow" for every reader but --resume).
+    // Between the close and the open another writer could take the file; this open then fails.
+    context.checkStatus(H5Fincrement_filesize(file.get(), 0), "extend the allocated space of");
+    context.checkStatus(file.close(), "close");
+    file = detail::openFile(context, H5F_ACC_RDWR, access.get());
+    const hid_t f = file.get();
+    detail::shareWriteLock(context, f);
 
     std::string fallback; // readResumeData() reports it; the slot is the one it read
     const int slot = detail::readableCheckpointSlot(context, f, fallback);

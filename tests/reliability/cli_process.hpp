@@ -2,6 +2,7 @@
 // Runs the `particles` binary as a child process for the reliability tests: its exit status or
 // signal, stdout, stderr, and its peak resident memory (getrusage of the child, through wait4).
 
+#include <csignal>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -44,8 +45,20 @@ inline pid_t startParticles(const std::vector<std::string>& args, const std::str
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&actions, 1, (log_base + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, (log_base + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // SIGINT and SIGTERM at their defaults in the child: a test run from a background shell job
+    // inherits them ignored, and a signal sent before the program's handlers exist would then be
+    // lost instead of ending it.
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    sigset_t defaults;
+    sigemptyset(&defaults);
+    sigaddset(&defaults, SIGINT);
+    sigaddset(&defaults, SIGTERM);
+    posix_spawnattr_setsigdefault(&attributes, &defaults);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
     pid_t pid = -1;
-    if (posix_spawn(&pid, PARTICLES_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+    if (posix_spawn(&pid, PARTICLES_BINARY, &actions, &attributes, argv.data(), environ) != 0) pid = -1;
+    posix_spawnattr_destroy(&attributes);
     posix_spawn_file_actions_destroy(&actions);
     return pid;
 }

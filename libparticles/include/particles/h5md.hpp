@@ -87,8 +87,8 @@ struct RunParameters {
     /// Rolling resistance (rolling_friction > 0) of the contacts, the walls, a segment wall: the
     /// slots also hold `contact_roll` (contact_slots per disk), `wall_roll`, `segment_roll` (4 per disk).
     bool contact_rolling = false;
-    bool wall_rolling = false;
-    bool segment_rolling = false;
+    bool wall_rolling = false;    ///< walls.rolling_friction > 0: the slots hold `wall_roll`
+    bool segment_rolling = false; ///< a segment's rolling_friction > 0: the slots hold `segment_roll`
     /// Written as string attributes of /h5md/creator beside name and version (the program's
     /// build info: `particles --version`'s fields); not read back.
     std::vector<BuildField> build_info;

@@ -15,6 +15,8 @@ std::size_t bytesPerParticle(const Scene& scene) {
     std::size_t b = 2 * pos + 4 * real + 2 * 4; // x, y, dx, dy, radius, inv_mass; id maps
     if (!buildEffects<float, float>(scene).empty()) b += 2 * real; // ax, ay (cheap: effects size their tables lazily)
     if (scene.contacts.enabled) b += ContactsEffect<float, float, SqrtMode::Exact, false>::bytesPerParticle(real, pos, usesNeighbourList(scene));
+    // The state form's own arrays: the dashpots' displacement, or the absolute form's x − x_prev.
+    if (dashpotExtrapolates(scene.numerics) || scene.numerics.state == StateForm::Absolute) b += 2 * real;
     if (rotates(scene)) b += 2 * real; // omega, torque
     if (scene.walls.enabled && scene.walls.tangential.enabled()) b += 4 * real; // a slip per wall
     if (hasSegmentFriction(scene)) b += 2 * kSegmentSlots * real;               // segment keys and slips

@@ -243,7 +243,7 @@ public:
                         m_alt_index.capacity() * sizeof(std::uint32_t);
         if (!m_has_accel) b -= 2 * m_store.size() * sizeof(Real);
         for (const auto& e : m_effects) b += e->bytes();
-        return b;
+        return b + withForm([](const auto& form) { return form.bytes(); });
     }
 
     GridInfo gridInfo() const override {

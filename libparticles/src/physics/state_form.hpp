@@ -44,6 +44,8 @@ struct FormBase {
     using Store = ParticleStore<Real, Pos>;
     static constexpr bool kSecondKick = false; ///< a pass after the forces (velocity Verlet)
     void resize(std::size_t) {}
+    /// The memory of the form's own per-disk arrays (`info`, the memory estimate).
+    std::size_t bytes() const { return 0; }
     /// The form's own per-disk arrays, for the reorder by cell.
     template <class F>
     void forEachArray(F&&) {}
@@ -144,6 +146,7 @@ struct AbsoluteForm : FormBase<Real, Pos> {
         vx.assign(n, Real(0));
         vy.assign(n, Real(0));
     }
+    std::size_t bytes() const { return (vx.capacity() + vy.capacity()) * sizeof(Real); }
     template <class F>
     void forEachArray(F&& f) {
         f(vx);
@@ -218,6 +221,7 @@ struct ExtrapolatedForm : DisplacementForm<Real, Pos> {
         ex.assign(n, Real(0));
         ey.assign(n, Real(0));
     }
+    std::size_t bytes() const { return (ex.capacity() + ey.capacity()) * sizeof(Real); }
     template <class F>
     void forEachArray(F&& f) {
         f(ex);

@@ -49,13 +49,19 @@ TEST_F(Fault, FileSizeLimitMidRunKeepsTheFramesAndResumesBitForBit) {
     EXPECT_EQ(survived, 4);
 }
 
-TEST_F(Fault, FileSizeSignalEndsTheRunBeforeItWritesAFrame) {
+TEST_F(Fault, FileSizeLimitWithItsSignalEndsTheRunBeforeItWritesAFrame) {
+    // SIGXFSZ at its default action: the writer checks the limit before it reserves a frame's
+    // blocks (the reservation past the file's size does not), so no write crosses it and the
+    // run ends with the full disk's message, not killed by the signal.
     const std::string scene = writeScene("small.toml", smallBlocksScene(150));
     const std::string hash = reference(scene, kSteps);
     const std::string file = path("signalled.h5");
     const ChildResult r = shell("ulimit -f 1400", "run " + shellQuote(scene) + " --steps " + std::to_string(kSteps) +
                                                      " --every 20 -o " + shellQuote(file));
-    EXPECT_EQ(r.status, 128 + SIGXFSZ) << r.err;
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_EQ(r.signal, 0) << r.err;
+    EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--resume continues it"), std::string::npos) << r.err;
     const std::string view = h5pyView(file);
     EXPECT_EQ(view.rfind("error", 0), std::string::npos) << view;
     expectResumesBitForBit(file, kSteps, hash);

@@ -91,6 +91,7 @@
 
 #include <fcntl.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -380,6 +381,11 @@ public:
         m_three_d.reset();
         m_spin.reset();
         m_context.checkStatus(m_file.close(), "close");
+        // The reservation past the end that no frame used: a truncate to the same size gives its
+        // blocks back (best effort; a killed run's file keeps up to eight frames' of them).
+        struct stat status {};
+        if (m_reserved_end > 0 && ::stat(m_context.path().c_str(), &status) == 0)
+            static_cast<void>(::truncate(m_context.path().c_str(), status.st_size));
     }
 
 private:
@@ -398,8 +404,9 @@ private:
     /// through a flush whose superblock already records the larger end of file, and every reader
     /// would then refuse the file as truncated. Failing here, nothing of the frame is written: the
     /// file keeps its frames and checkpoint. The reservation covers the frame's chunks (raw size,
-    /// page-padded) and 256 KiB for the index blocks and the scalar series' next chunks; HDF5
-    /// truncates the file to what it uses when it is closed.
+    /// page-padded) and 256 KiB for the index blocks and the scalar series' next chunks, past the
+    /// file's size (FALLOC_FL_KEEP_SIZE), where HDF5's truncates to its end of allocation at
+    /// every flush keep it; close() gives back what is left.
     void reserveFrameSpace() {
         void* handle = nullptr;
         {
@@ -414,19 +421,27 @@ private:
         const hsize_t bytes = (m_spin ? 4 : 3) * chunk + (256 << 10);
         if (end + bytes <= m_reserved_end) return; // reserved by an earlier call
         // Eight frames ahead at a time: one call per frame cost 2.3 ms a frame of 4,000 disks.
-        // Within a file size limit (ulimit -f): past it the call itself raises SIGXFSZ.
+        // Within a file size limit (ulimit -f), which the reservation itself does not check: a
+        // frame that would cross it is refused here, before HDF5 writes any of it.
         hsize_t ahead = 8 * bytes;
         struct rlimit size_limit {};
-        if (::getrlimit(RLIMIT_FSIZE, &size_limit) == 0 && size_limit.rlim_cur != RLIM_INFINITY &&
-            end + ahead > size_limit.rlim_cur)
-            ahead = std::max<hsize_t>(bytes, size_limit.rlim_cur > end ? size_limit.rlim_cur - end : 0);
+        int error = 0;
+        if (::getrlimit(RLIMIT_FSIZE, &size_limit) == 0 && size_limit.rlim_cur != RLIM_INFINITY) {
+            if (end + bytes > size_limit.rlim_cur) error = EFBIG;
+            else ahead = std::min<hsize_t>(ahead, size_limit.rlim_cur - end);
+        }
         m_context.checkStatus(H5Fget_vfd_handle(m_file.get(), H5P_DEFAULT, &handle), "get the file descriptor of");
-        int error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end), static_cast<off_t>(ahead));
-        if (error == 0) m_reserved_end = end + ahead;
+        const int fd = *static_cast<const int*>(handle);
+        // FALLOC_FL_KEEP_SIZE: blocks past the end of file that the file's size does not cover.
+        // HDF5's sec2 driver truncates the file to its end of allocation at every flush, which
+        // gave back a reservation that had grown the file (posix_fallocate); past the size, the
+        // truncate (which grows the file there) keeps them.
+        const auto reserve = [&](hsize_t length) {
+            return ::fallocate(fd, FALLOC_FL_KEEP_SIZE, static_cast<off_t>(end), static_cast<off_t>(length)) == 0 ? 0 : errno;
+        };
+        if (error == 0 && (error = reserve(ahead)) == 0) m_reserved_end = end + ahead;
         // Not eight frames' room: at least this one's.
-        if (error != 0 && (error = ::posix_fallocate(*static_cast<const int*>(handle), static_cast<off_t>(end),
-                                                     static_cast<off_t>(bytes))) == 0)
-            m_reserved_end = end + bytes;
+        if (error != 0 && error != EFBIG && ahead > bytes && (error = reserve(bytes)) == 0) m_reserved_end = end + bytes;
         if (error == 0 || error == EOPNOTSUPP || error == EINVAL) return; // a file system without it: write as before
         const std::string failed = "cannot write frame " + std::to_string(m_frames) + " to '" + m_context.path() +
                                    "': " + std::strerror(error) + " (reserving " + std::to_string(bytes >> 10) + " KiB)";

@@ -238,7 +238,7 @@ ResumeData readResumeDataOnce(const std::string& path) {
     // holds (c.id, cut to @count above); none in a frictionless file.
     {
         std::vector<std::pair<detail::FrictionArray, std::vector<double>>> friction;
-        for (const char* name : detail::kFrictionCheckpointDatasets) {
+        for (const char* name : detail::kOptionalCheckpointDatasets) {
             const std::string array_path = base + "/" + name;
             if (detail::objectKind(f, array_path) != H5I_DATASET) continue;
             auto values = readVector<double>(context, f, array_path, H5T_NATIVE_DOUBLE, -1);

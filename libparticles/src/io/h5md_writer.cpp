@@ -212,7 +212,7 @@ std::string authorName() {
 /// The friction arrays a file's checkpoint slots were created with (io/checkpoint_friction.hpp).
 std::vector<detail::FrictionArray> frictionArraysOf(const Hdf5Context& context, hid_t f, hsize_t particle_count) {
     std::vector<detail::FrictionArray> out;
-    for (const char* name : detail::kFrictionCheckpointDatasets) {
+    for (const char* name : detail::kOptionalCheckpointDatasets) {
         const std::string path = std::string(detail::kCheckpointSlots[0]) + "/" + name;
         if (detail::objectKind(f, path) != H5I_DATASET) continue;
         const Dataset dataset = openDataset(context, f, path);

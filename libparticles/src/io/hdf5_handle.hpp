@@ -514,7 +514,7 @@ inline constexpr std::array<const char*, 2> kCheckpointSlots{"/checkpoint/slot0"
 inline constexpr std::array<const char*, 9> kCheckpointDatasets{"id", "x",  "y",      "dx",      "dy",
                                                                 "ax", "ay", "radius", "inv_mass"};
 /// The slot arrays that only some runs have (the extrapolated dashpot, friction: io/checkpoint_friction.hpp).
-inline constexpr std::array<const char*, 12> kFrictionCheckpointDatasets{
+inline constexpr std::array<const char*, 12> kOptionalCheckpointDatasets{
     "dashpot_dx",      "dashpot_dy",   "omega",        "torque",    "wall_slip",   "segment_key",
     "segment_slip",    "contact_partner", "contact_slip", "contact_roll", "wall_roll", "segment_roll"};
 /// The overlap monitor's record (Checkpoint::overlap) on each slot, beside @step: float64
@@ -575,7 +575,7 @@ inline int readableCheckpointSlot(const Hdf5Context& context, hid_t file, std::s
             const Dataset dataset(context.check(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset", path));
             static_cast<void>(readAll<double>(context, dataset.get(), H5T_NATIVE_DOUBLE, path));
         }
-        for (const char* name : kFrictionCheckpointDatasets) {
+        for (const char* name : kOptionalCheckpointDatasets) {
             const std::string path = base + "/" + name;
             if (objectKind(file, path) != H5I_DATASET) continue;
             const Dataset dataset(context.check(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open dataset", path));
